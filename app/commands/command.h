@@ -1,0 +1,29 @@
+#pragma once
+// One pickcell subcommand: its CLI11 parser and what it runs once parsed.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pickcell {
+
+// Exit codes of pickcell (documented in README.md).
+enum ExitCode : int {
+    kExitOk = 0,
+    kExitFailure = 1,     // the command ran and failed (I/O, camera, no result)
+    kExitUsage = 2,       // bad command line or configuration
+    kExitNotBuilt = 3,    // the subcommand exists but is not built yet
+};
+
+struct Command {
+    CLI::App* parser = nullptr;
+    std::function<int()> run;
+};
+
+Command addConfigCommand(CLI::App& app);
+Command addExportCommand(CLI::App& app);
+Command addDemoCommand(CLI::App& app);
+// A subcommand that a later module provides; running it says so and exits 3.
+Command addPendingCommand(CLI::App& app, const std::string& name, const std::string& what);
+
+}  // namespace pickcell
