@@ -29,6 +29,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)  # PkgConfig::BULLET
+find_package(embree 3 REQUIRED)                          # target embree, <embree3/rtcore.h>
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
 
 # PCL's CMake config exports plain variables, not a target: wrap them once.
 add_library(pickcell_pcl INTERFACE)
@@ -41,6 +45,7 @@ configure_file(core/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h 
 # Modules, lowest first: dependencies point downward only.
 add_subdirectory(core)
 add_subdirectory(calibration)
+add_subdirectory(sim)
 add_subdirectory(acquisition)
 add_subdirectory(segmentation)
 add_subdirectory(templates)
