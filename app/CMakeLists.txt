@@ -3,7 +3,10 @@ target_link_libraries(pickcell_config
     PUBLIC pickcell_acquisition pickcell_segmentation pickcell_matching pickcell_core
     PRIVATE yaml-cpp)
 
-add_executable(pickcell main.cpp
-    commands/config_command.cpp commands/demo_command.cpp commands/export_command.cpp
-    commands/pending.cpp)
-target_link_libraries(pickcell PRIVATE pickcell_config spdlog::spdlog CLI11::CLI11)
+# One file per subcommand in commands/; main.cpp lists them.
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(pickcell main.cpp ${command_sources})
+target_link_libraries(pickcell PRIVATE
+    pickcell_config pickcell_matching pickcell_templates pickcell_segmentation
+    pickcell_acquisition pickcell_sim pickcell_calibration pickcell_core
+    spdlog::spdlog CLI11::CLI11)
