@@ -16,6 +16,7 @@ struct CellConfig {
     FilterParams filter;
     ClusteringParams clustering;
     SelectionParams selection;
+    RestorationParams restoration;
     MatchingParams matching;
     RobotParams robot;
     OutputParams outputs;
@@ -28,6 +29,7 @@ struct CellConfig {
         f("filter", filter);
         f("clustering", clustering);
         f("selection", selection);
+        f("restoration", restoration);
         f("matching", matching);
         f("robot", robot);
         f("outputs", outputs);

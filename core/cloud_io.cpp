@@ -1,6 +1,7 @@
 // PCL and PLY side of core/cloud_io.h.
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
+#include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
@@ -101,7 +102,25 @@ RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
     {
         QuietPcl quiet;
         pcl::PCDReader reader;
-        if (reader.read(path, blob) < 0) {
+        // PCL's read() dereferences a header it never validated (a file without
+        // FIELDS crashes it), so the header is read and checked on its own first.
+        int status = -1;
+        try {
+            Eigen::Vector4f origin;
+            Eigen::Quaternionf orientation;
+            int version = 0, data_type = 0;
+            unsigned int data_idx = 0;
+            status = reader.readHeader(path, blob, origin, orientation, version, data_type,
+                                       data_idx);
+            if (status == 0 && (blob.fields.empty() || blob.width == 0 || blob.height == 0 ||
+                                blob.point_step == 0)) {
+                status = -1;
+            }
+            if (status == 0) status = reader.read(path, blob);
+        } catch (const pcl::PCLException&) {
+            status = -1;
+        }
+        if (status < 0) {
             throw FileError(path, "not a readable PCD file (corrupt, truncated or wrong header)");
         }
     }
@@ -125,7 +144,11 @@ RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
 void savePcd(const RangeMap& map, const std::string& path) {
     if (map.empty()) throw FileError(path, "refusing to write an empty range map");
     QuietPcl quiet;
-    if (pcl::io::savePCDFileBinary(path, toPcl(map)) < 0) throw FileError(path, "cannot write PCD");
+    try {
+        if (pcl::io::savePCDFileBinary(path, toPcl(map)) == 0) return;
+    } catch (const pcl::PCLException&) {  // PCL throws on open failures, returns < 0 otherwise
+    }
+    throw FileError(path, "cannot write PCD");
 }
 
 cv::Vec3b clusterColour(int k) {
@@ -165,7 +188,11 @@ void savePly(const RangeMap& map, const std::vector<CellIndices>& clusters,
     }
     if (cloud.empty()) throw FileError(path, "nothing to write: no valid points");
     QuietPcl quiet;
-    if (pcl::io::savePLYFileBinary(path, cloud) < 0) throw FileError(path, "cannot write PLY");
+    try {
+        if (pcl::io::savePLYFileBinary(path, cloud) == 0) return;
+    } catch (const pcl::PCLException&) {
+    }
+    throw FileError(path, "cannot write PLY");
 }
 
 }  // namespace pickcell

@@ -138,7 +138,7 @@ std::string sidecarText(const Recording& rec) {
 }  // namespace
 
 std::string rawChecksum(const std::vector<uint16_t>& raw) {
-    uint64_t h = 1469598103934665603ull;
+    uint64_t h = 14695981039346656037ull;
     for (uint16_t v : raw) {
         for (int b = 0; b < 2; ++b) {
             h ^= static_cast<uint8_t>(v >> (8 * b));
