@@ -10,3 +10,9 @@ target_link_libraries(pickcell PRIVATE
     pickcell_config pickcell_matching pickcell_templates pickcell_segmentation
     pickcell_acquisition pickcell_sim pickcell_calibration pickcell_core
     spdlog::spdlog CLI11::CLI11)
+
+# The cell server's protocol and sockets (no pipeline dependency: testable alone).
+add_library(pickcell_server server/protocol.cpp server/cell_server.cpp)
+target_link_libraries(pickcell_server PUBLIC pickcell_core Eigen3::Eigen Threads::Threads
+    PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(pickcell PRIVATE pickcell_server)

@@ -1,3 +1,5 @@
 pickcell_add_test(cell_config_test.cpp pickcell_config)
 pickcell_add_test(cli_test.cpp pickcell_core)
 add_dependencies(cli_test pickcell)
+pickcell_add_test(cell_server_test.cpp pickcell_server)
+target_link_libraries(cell_server_test PRIVATE nlohmann_json::nlohmann_json)
