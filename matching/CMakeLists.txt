@@ -1,3 +1,5 @@
-# pickcell_matching: header-only until its module issue lands.
-add_library(pickcell_matching INTERFACE)
-target_link_libraries(pickcell_matching INTERFACE pickcell_segmentation pickcell_templates pickcell_core)
+add_library(pickcell_matching
+    align.cpp cluster_view.cpp disparity.cpp icp.cpp icp_cost.cpp match.cpp pose.cpp)
+target_link_libraries(pickcell_matching
+    PUBLIC pickcell_templates pickcell_core Ceres::ceres Eigen3::Eigen ${OpenCV_LIBS}
+    PRIVATE TBB::tbb)

@@ -3,12 +3,33 @@
 
 namespace pickcell {
 
-// `matching`: template-to-cluster identification and ranking (method.md §4).
+// `matching`: template-to-cluster identification, pose and ranking (method.md §4).
 struct MatchingParams {
-    double min_overlap_percent = 70.0;  // OF threshold of the candidate set M
-    double max_error_mm = 1.0;          // EF above this: not assigned, whatever the OF
-    int threads = 0;                    // worker threads, 0 = all cores
+    // --- selection (method.md §4: M = {OF >= threshold}, lowest EF wins) ---
+    double min_overlap_percent = 70.0;   // OF a template needs to be a candidate, %
+    double max_error_mm = 1.0;           // EF above this: not assigned, whatever the OF, mm
+    int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
+
+    // --- coarse alignment (no initial guess) ---
+    // yaw_sweep: parts resting on the plate, template taught on the same face:
+    // rotation about z only. principal_axes: general 3D clouds (any rotation).
+    std::string coarse_method = "yaw_sweep";
+    double yaw_step_deg = 15.0;   // spacing of the yaw hypotheses, deg
+    int coarse_candidates = 3;    // hypotheses refined by a short ICP
+    int coarse_points = 256;      // template points scoring each hypothesis
+    int coarse_icp_points = 400;  // template points of the short ICP per candidate
+
+    // --- fine alignment (point-to-plane ICP, Ceres) ---
+    int fine_points = 1500;                // template points used by the fine ICP
+    int icp_max_iterations = 40;           // association + solve rounds
+    double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
+    double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
+    double icp_distance_shrink = 0.7;      // gate factor per round
+    double icp_translation_tol_mm = 1e-4;  // converged when the update is below both, mm
+    double icp_rotation_tol_deg = 1e-4;    // deg
+    int normal_span_cells = 2;             // cluster normals from neighbours this many cells away
+    double crop_margin_mm = 5.0;           // cluster window margin around its cells, mm
 
     template <class V>
     void visit(V& v) {
@@ -18,6 +39,35 @@ struct MatchingParams {
                  "mm");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
         v.choice("pick_order", pick_order, "order of the picks", {"highest", "best"});
+        v.choice("coarse_method", coarse_method,
+                 "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
+                 "rotation",
+                 {"yaw_sweep", "principal_axes"});
+        v.number("yaw_step_deg", yaw_step_deg, "spacing of the yaw hypotheses", 1.0, 90.0, "deg");
+        v.number("coarse_candidates", coarse_candidates, "hypotheses refined by a short ICP", 1, 64,
+                 "");
+        v.number("coarse_points", coarse_points, "template points scoring each hypothesis", 16,
+                 100000, "points");
+        v.number("coarse_icp_points", coarse_icp_points,
+                 "template points of the short ICP per candidate", 16, 100000, "points");
+        v.number("fine_points", fine_points, "template points used by the fine ICP", 16, 1000000,
+                 "points");
+        v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,
+                 "");
+        v.number("icp_distance_start_mm", icp_distance_start_mm,
+                 "correspondence gate of the first ICP round", 0.01, 1000.0, "mm");
+        v.number("icp_distance_end_mm", icp_distance_end_mm, "floor of the correspondence gate",
+                 0.001, 1000.0, "mm");
+        v.number("icp_distance_shrink", icp_distance_shrink, "gate factor per ICP round", 0.1, 1.0,
+                 "");
+        v.number("icp_translation_tol_mm", icp_translation_tol_mm,
+                 "converged when the translation update is below this", 0.0, 1.0, "mm");
+        v.number("icp_rotation_tol_deg", icp_rotation_tol_deg,
+                 "converged when the rotation update is below this", 0.0, 1.0, "deg");
+        v.number("normal_span_cells", normal_span_cells,
+                 "cluster normals from neighbours this many cells away", 1, 10, "cells");
+        v.number("crop_margin_mm", crop_margin_mm, "cluster window margin around its cells", 0.0,
+                 1000.0, "mm");
     }
 };
 

@@ -1,3 +1,2 @@
-# pickcell_templates: header-only until its module issue lands.
-add_library(pickcell_templates INTERFACE)
-target_link_libraries(pickcell_templates INTERFACE pickcell_core)
+add_library(pickcell_templates template.cpp)
+target_link_libraries(pickcell_templates PUBLIC pickcell_core Eigen3::Eigen)

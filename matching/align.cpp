@@ -1,0 +1,191 @@
+#include "matching/align.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "matching/pose.h"
+
+namespace pickcell {
+namespace {
+
+constexpr uint32_t kSubsetSeed = 0x9e3779b9u;
+
+// Fraction of points landing on the cluster, weighted by their height
+// agreement 1 / (1 + (dz / sigma)^2): footprint overlap and relief in one
+// cheap number (one projection per point, no search).
+double quickScore(const std::vector<Eigen::Vector3d>& a, const ClusterView& v,
+                  const CentredPose& pose, double sigma) {
+    const Eigen::Matrix3d R = pose.q.toRotationMatrix();
+    double sum = 0.0;
+    for (const Eigen::Vector3d& x : a) {
+        const Eigen::Vector3d p = R * x + pose.t;
+        const Eigen::Vector2d uv = v.projection.project(p);
+        if (!uv.allFinite()) continue;
+        const int w = v.windowIndex(static_cast<int>(std::lround(uv.y())),
+                                    static_cast<int>(std::lround(uv.x())));
+        if (w < 0 || !v.valid(w)) continue;
+        sum += 1.0 / (1.0 + std::pow((p.z() - v.points[w].z()) / sigma, 2));
+    }
+    return a.empty() ? 0.0 : sum / a.size();
+}
+
+// Angle of the major principal axis of the xy covariance, and its anisotropy
+// (major / minor eigenvalue).
+std::pair<double, double> majorAxisXY(const Eigen::Matrix3d& cov) {
+    const Eigen::Matrix2d c = cov.topLeftCorner<2, 2>();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(c);
+    const Eigen::Vector2d major = eig.eigenvectors().col(1);
+    return {std::atan2(major.y(), major.x()),
+            eig.eigenvalues()(1) / std::max(eig.eigenvalues()(0), 1e-12)};
+}
+
+struct Hypothesis {
+    double score;
+    CentredPose pose;
+};
+
+}  // namespace
+
+Eigen::Isometry3d toWorldPart(const CentredPose& pose, const Eigen::Vector3d& centroid) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = pose.q.toRotationMatrix();
+    T.translation() = pose.t - T.linear() * centroid;
+    return T;
+}
+
+PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params) {
+    PreparedTemplate p;
+    p.points = templatePoints(t);
+    p.symmetry = t.symmetry;
+    if (p.points.empty()) return p;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3f& x : p.points) {
+        sum += x.cast<double>();
+        sq += x.cast<double>() * x.cast<double>().transpose();
+    }
+    p.centroid = sum / p.points.size();
+    p.covariance = sq / p.points.size() - p.centroid * p.centroid.transpose();
+    std::vector<uint32_t> order(p.points.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::mt19937 rng(kSubsetSeed);
+    std::shuffle(order.begin(), order.end(), rng);
+    auto take = [&](int n, std::vector<Eigen::Vector3d>& out) {
+        const std::size_t m = std::min<std::size_t>(n, order.size());
+        for (std::size_t i = 0; i < m; ++i)
+            out.push_back(p.points[order[i]].cast<double>() - p.centroid);
+    };
+    take(params.coarse_points, p.coarse);
+    take(params.coarse_icp_points, p.coarse_icp);
+    take(params.fine_points, p.fine);
+    return p;
+}
+
+// Why few hypotheses suffice.
+// yaw_sweep: a part resting on the plate on the face its template was taught
+// on differs from the template by a yaw and a translation. The translation is
+// fixed by the centroids (same visible surface). The yaw is swept in steps of
+// yaw_step_deg (15°: the true yaw is within 7.5° of a hypothesis, well inside
+// the basin of the point-to-plane ICP, measured ~±25° on the test parts), plus
+// the two principal-axis yaws (exact for elongated parts). The quick score
+// ranks the basin of the true yaw first or second; the runner-up is typically
+// the 180° flip of a near-symmetric footprint, so 3 candidates refined by a
+// short ICP decide between them on the full relief.
+// principal_axes: a general view of the same surface: R = E_Q S E_T^T matches
+// the principal frames; the axis signs S are ambiguous (4 proper rotations),
+// so 4 hypotheses cover every case with distinct eigenvalues.
+std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const ClusterView& cluster,
+                                          const MatchingParams& params) {
+    std::vector<Hypothesis> hyps;
+    const double sigma = 0.25 * params.icp_distance_start_mm;
+    auto add = [&](const Eigen::Quaterniond& q) {
+        CentredPose pose{q, cluster.centroid};
+        hyps.push_back({quickScore(t.coarse, cluster, pose, sigma), pose});
+    };
+    if (params.coarse_method == "principal_axes") {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> et(t.covariance), eq(cluster.covariance);
+        const Eigen::Matrix3d Et = et.eigenvectors(), Eq = eq.eigenvectors();
+        for (int k = 0; k < 4; ++k) {
+            Eigen::Vector3d s(k & 1 ? -1 : 1, k & 2 ? -1 : 1, 1);
+            Eigen::Matrix3d R = Eq * s.asDiagonal() * Et.transpose();
+            if (R.determinant() < 0) s.z() = -1, R = Eq * s.asDiagonal() * Et.transpose();
+            add(Eigen::Quaterniond(R));
+        }
+    } else {
+        const int steps = std::max(1, static_cast<int>(std::lround(360.0 / params.yaw_step_deg)));
+        for (int k = 0; k < steps; ++k) {
+            add(Eigen::Quaterniond(
+                Eigen::AngleAxisd(2 * M_PI * k / steps, Eigen::Vector3d::UnitZ())));
+        }
+        const auto [at, anis_t] = majorAxisXY(t.covariance);
+        const auto [aq, anis_q] = majorAxisXY(cluster.covariance);
+        if (std::min(anis_t, anis_q) > 1.2) {  // a defined major axis on both sides
+            for (double flip : {0.0, M_PI}) {
+                add(Eigen::Quaterniond(
+                    Eigen::AngleAxisd(aq - at + flip, Eigen::Vector3d::UnitZ())));
+            }
+        }
+    }
+    // Best first; equal scores keep their generation order (deterministic).
+    std::stable_sort(hyps.begin(), hyps.end(),
+                     [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+    // Non-maximum suppression: one hypothesis per ICP basin.
+    const double min_separation = 1.5 * params.yaw_step_deg * M_PI / 180.0;
+    std::vector<CentredPose> out;
+    for (const Hypothesis& h : hyps) {
+        if (static_cast<int>(out.size()) >= params.coarse_candidates) break;
+        bool distinct = true;
+        for (const CentredPose& o : out)
+            distinct = distinct && o.q.angularDistance(h.pose.q) > min_separation;
+        if (distinct) out.push_back(h.pose);
+    }
+    return out;
+}
+
+Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
+                        const MatchingParams& params) {
+    Alignment out;
+    if (t.fine.empty() || !cluster.ok) {
+        out.message = t.fine.empty() ? "template has no points" : "cluster view is not usable";
+        return out;
+    }
+    IcpOptions coarse_opt;
+    coarse_opt.max_iterations = 10;
+    coarse_opt.gate_start_mm = params.icp_distance_start_mm;
+    coarse_opt.gate_end_mm = std::min(params.icp_distance_end_mm, params.icp_distance_start_mm);
+    coarse_opt.gate_shrink = params.icp_distance_shrink;
+    IcpSummary best;
+    best.score = -1.0;
+    const std::vector<CentredPose> hyps = coarseHypotheses(t, cluster, params);
+    for (const CentredPose& h : hyps) {
+        IcpSummary s = alignIcp(t.coarse_icp, cluster, h, coarse_opt);
+        if (s.inliers > 0 && s.score > best.score) best = s;
+    }
+    out.hypotheses = static_cast<int>(hyps.size());
+    if (best.score < 0.0) {
+        out.message = "no coarse hypothesis could be refined";
+        return out;
+    }
+    IcpOptions fine_opt = coarse_opt;
+    fine_opt.max_iterations = params.icp_max_iterations;
+    fine_opt.gate_start_mm =
+        std::clamp(2.0 * best.gate_mm, fine_opt.gate_end_mm, coarse_opt.gate_start_mm);
+    fine_opt.translation_tol_mm = params.icp_translation_tol_mm;
+    fine_opt.rotation_tol_rad = params.icp_rotation_tol_deg * M_PI / 180.0;
+    const IcpSummary fine = alignIcp(t.fine, cluster, best.pose, fine_opt);
+    out.iterations = fine.iterations;
+    out.converged = fine.converged;
+    out.icp_rms_mm = fine.rms_mm;
+    out.message = fine.message;
+    if (fine.inliers == 0) return out;
+    out.usable = true;
+    const Eigen::Isometry3d T = toWorldPart(fine.pose, t.centroid);
+    out.disparity = computeDisparity(t.points, T, cluster);
+    out.T_world_part = canonicalPose(T, t.symmetry);
+    return out;
+}
+
+}  // namespace pickcell

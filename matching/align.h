@@ -1,0 +1,50 @@
+#pragma once
+// One template against one cluster: coarse hypotheses without an initial
+// guess, a short ICP per hypothesis, the fine ICP from the best, then the
+// disparity map (method.md §4).
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "matching/cluster_view.h"
+#include "matching/disparity.h"
+#include "matching/icp.h"
+#include "matching/matching_params.h"
+#include "templates/template.h"
+
+namespace pickcell {
+
+// A template ready for matching; built once, shared by every cluster.
+struct PreparedTemplate {
+    std::vector<Eigen::Vector3f> points;  // every point, template frame, mm
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    // Centred (p - centroid) subsets, nested prefixes of one seeded shuffle:
+    // a uniform sample of a uniformly sampled surface, the same every run.
+    std::vector<Eigen::Vector3d> coarse, coarse_icp, fine;
+    Symmetry symmetry;
+};
+PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
+
+// Ranked (best first) initial poses, at most params.coarse_candidates.
+std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const ClusterView& cluster,
+                                          const MatchingParams& params);
+
+struct Alignment {
+    bool usable = false;     // the fine ICP produced a pose (it may still be wrong: see OF/EF)
+    bool converged = false;  // the fine ICP met its tolerances
+    int iterations = 0;      // fine ICP rounds
+    int hypotheses = 0;      // coarse hypotheses refined
+    double icp_rms_mm = std::numeric_limits<double>::infinity();
+    Eigen::Isometry3d T_world_part = Eigen::Isometry3d::Identity();  // canonical if symmetric
+    DisparityMap disparity;
+    std::string message = "alignTemplate was not called";
+};
+Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
+                        const MatchingParams& params);
+
+// T_world_part of a centred pose: p' = R (p - c) + t  =>  [R | t - R c].
+Eigen::Isometry3d toWorldPart(const CentredPose& pose, const Eigen::Vector3d& centroid);
+
+}  // namespace pickcell

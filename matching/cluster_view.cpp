@@ -1,0 +1,160 @@
+#include "matching/cluster_view.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace pickcell {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Least-squares line value = a * u + b; returns the rms residual.
+double fitLine(const std::vector<double>& u, const std::vector<double>& value, double& a,
+               double& b) {
+    const double n = static_cast<double>(u.size());
+    double su = 0, sv = 0, suu = 0, suv = 0;
+    for (std::size_t i = 0; i < u.size(); ++i) {
+        su += u[i];
+        sv += value[i];
+        suu += u[i] * u[i];
+        suv += u[i] * value[i];
+    }
+    const double det = n * suu - su * su;
+    if (!(std::abs(det) > 1e-12 * n * n)) return std::numeric_limits<double>::infinity();
+    a = (n * suv - su * sv) / det;
+    b = (sv - a * su) / n;
+    double ss = 0;
+    for (std::size_t i = 0; i < u.size(); ++i) ss += std::pow(a * u[i] + b - value[i], 2);
+    return std::sqrt(ss / n);
+}
+
+// Both models fitted on the cluster's own cells; the better one wins.
+GridProjection fitProjection(const RangeMap& scene, const CellIndices& cells) {
+    GridProjection best;
+    best.rms_cells = std::numeric_limits<double>::infinity();
+    for (bool pinhole : {false, true}) {
+        std::vector<double> u, v, col, row;
+        bool usable = true;
+        for (CellIndex i : cells) {
+            const Point3f& p = scene[i];
+            if (!p.valid()) continue;
+            if (pinhole && !(p.z > 0.0f)) usable = false;
+            u.push_back(pinhole ? p.x / p.z : p.x);
+            v.push_back(pinhole ? p.y / p.z : p.y);
+            col.push_back(scene.colOf(i));
+            row.push_back(scene.rowOf(i));
+        }
+        if (!usable) continue;
+        GridProjection g;
+        g.pinhole = pinhole;
+        const double ex = fitLine(u, col, g.ax, g.bx);
+        const double ey = fitLine(v, row, g.ay, g.by);
+        g.rms_cells = std::hypot(ex, ey);
+        if (g.rms_cells < best.rms_cells) best = g;
+    }
+    return best;
+}
+
+// Normal of the least-squares plane through the valid cells of the
+// (2s+1)^2 neighbourhood: the eigenvector of the smallest eigenvalue of their
+// covariance. A wider window than two differences averages the z quantisation
+// (0.06 mm over 0.1 mm cells would tilt a two-cell difference by up to 30°).
+Eigen::Vector3f planeNormal(const ClusterView& v, int r, int c, int s) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    int n = 0;
+    for (int rr = std::max(0, r - s); rr <= std::min(v.rows - 1, r + s); ++rr) {
+        for (int cc = std::max(0, c - s); cc <= std::min(v.cols - 1, c + s); ++cc) {
+            const int i = rr * v.cols + cc;
+            if (!v.valid(i)) continue;
+            const Eigen::Vector3d p = v.points[i].cast<double>();
+            sum += p;
+            sq += p * p.transpose();
+            ++n;
+        }
+    }
+    if (n < 4) return Eigen::Vector3f::Constant(kNaN);
+    const Eigen::Vector3d mean = sum / n;
+    const Eigen::Matrix3d cov = sq / n - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);
+    if (eig.eigenvalues()(1) <= 1e-12) return Eigen::Vector3f::Constant(kNaN);  // a line
+    return eig.eigenvectors().col(0).cast<float>();
+}
+
+}  // namespace
+
+ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
+                            const MatchingParams& params) {
+    ClusterView v;
+    const CellBox box = boundingBox(scene, cells);
+    if (cells.size() < 16 || box.empty()) return v;
+    v.projection = fitProjection(scene, cells);
+    if (!std::isfinite(v.projection.rms_cells)) return v;
+
+    // Cell size in mm at the cluster: 1 / slope (times depth for a pinhole).
+    std::size_t n = 0;
+    double top = -std::numeric_limits<double>::infinity();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    for (CellIndex i : cells) {
+        const Point3f& p = scene[i];
+        if (!p.valid()) continue;
+        const Eigen::Vector3d q(p.x, p.y, p.z);
+        sum += q;
+        sq += q * q.transpose();
+        top = std::max(top, q.z());
+        ++n;
+    }
+    if (n < 16) return v;
+    v.count = n;
+    v.centroid = sum / n;
+    v.covariance = sq / n - v.centroid * v.centroid.transpose();
+    v.top_z = top;
+    const double depth = v.projection.pinhole ? v.centroid.z() : 1.0;
+    v.projection.cell_mm =
+        0.5 * depth * (1.0 / std::abs(v.projection.ax) + 1.0 / std::abs(v.projection.ay));
+
+    const int margin = static_cast<int>(std::ceil(params.crop_margin_mm / v.projection.cell_mm));
+    v.row0 = std::max(0, box.row_min - margin);
+    v.col0 = std::max(0, box.col_min - margin);
+    v.rows = std::min(scene.rows() - 1, box.row_max + margin) - v.row0 + 1;
+    v.cols = std::min(scene.cols() - 1, box.col_max + margin) - v.col0 + 1;
+    v.points.assign(static_cast<std::size_t>(v.rows) * v.cols, Eigen::Vector3f::Constant(kNaN));
+    for (CellIndex i : cells) {
+        const Point3f& p = scene[i];
+        if (p.valid()) v.points[v.windowIndex(scene.rowOf(i), scene.colOf(i))] = {p.x, p.y, p.z};
+    }
+
+    v.normals.assign(v.points.size(), Eigen::Vector3f::Constant(kNaN));
+    for (int r = 0; r < v.rows; ++r) {
+        for (int c = 0; c < v.cols; ++c) {
+            if (v.valid(r * v.cols + c)) {
+                v.normals[r * v.cols + c] = planeNormal(v, r, c, params.normal_span_cells);
+            }
+        }
+    }
+
+    // Nearest cluster cell of every window cell (exact Euclidean distance
+    // transform with per-pixel labels): the partner of a template point that
+    // falls outside the cluster's footprint.
+    cv::Mat outside(v.rows, v.cols, CV_8UC1);
+    for (int i = 0; i < v.rows * v.cols; ++i) outside.data[i] = v.valid(i) ? 0 : 1;
+    cv::Mat dist, labels;
+    cv::distanceTransform(outside, dist, labels, cv::DIST_L2, cv::DIST_MASK_5,
+                          cv::DIST_LABEL_PIXEL);
+    std::vector<int32_t> cell_of_label(v.rows * v.cols + 1, -1);
+    const int32_t* lab = labels.ptr<int32_t>();
+    for (int i = 0; i < v.rows * v.cols; ++i) {
+        if (v.valid(i)) cell_of_label[lab[i]] = i;
+    }
+    v.nearest.resize(v.points.size());
+    for (int i = 0; i < v.rows * v.cols; ++i) v.nearest[i] = cell_of_label[lab[i]];
+    v.ok = true;
+    return v;
+}
+
+}  // namespace pickcell

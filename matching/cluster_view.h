@@ -1,0 +1,58 @@
+#pragma once
+// A cluster as the matcher sees it: a window of the scene's organised grid
+// holding only the cluster's cells, with surface normals, a projection from
+// 3D into the grid and, for every window cell, the nearest cluster cell.
+// Built once per cluster and shared (read-only) by every template.
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/range_map.h"
+#include "matching/matching_params.h"
+
+namespace pickcell {
+
+// Maps a point to fractional (col, row) of the scene grid. Fitted per cluster:
+//   orthographic (height map):  col = ax * x + bx,        row = ay * y + by
+//   pinhole (camera cloud):     col = ax * x / z + bx,    row = ay * y / z + by
+// whichever predicts the cluster's own cells better (least squares).
+struct GridProjection {
+    bool pinhole = false;
+    double ax = 0.0, bx = 0.0, ay = 0.0, by = 0.0;
+    double rms_cells = 0.0;  // fit residual over the cluster's cells
+    double cell_mm = 0.0;    // mean cell size at the cluster, mm
+
+    Eigen::Vector2d project(const Eigen::Vector3d& p) const {
+        const double u = pinhole ? p.x() / p.z() : p.x();
+        const double v = pinhole ? p.y() / p.z() : p.y();
+        return {ax * u + bx, ay * v + by};
+    }
+    // +1 if a larger z is nearer the sensor (scanner above the plate), -1 for a camera.
+    double towardSensor() const { return pinhole ? -1.0 : 1.0; }
+};
+
+struct ClusterView {
+    bool ok = false;                             // false: too few cells or a degenerate grid
+    int row0 = 0, col0 = 0, rows = 0, cols = 0;  // window in scene cells
+    std::vector<Eigen::Vector3f> points;         // rows * cols, NaN outside the cluster
+    std::vector<Eigen::Vector3f> normals;        // unit, NaN where no plane could be fitted
+    std::vector<int32_t> nearest;                // window index of the nearest cluster cell
+    GridProjection projection;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    std::size_t count = 0;  // cluster cells
+    double top_z = 0.0;     // highest z of the cluster, mm
+
+    bool valid(int i) const { return !std::isnan(points[i].z()); }
+    // Window index of the cell (row, col) in scene coordinates, -1 outside the window.
+    int windowIndex(int row, int col) const {
+        const int r = row - row0, c = col - col0;
+        return (r < 0 || c < 0 || r >= rows || c >= cols) ? -1 : r * cols + c;
+    }
+};
+
+// Builds the view of `cells` of `scene` (method.md §4 aligns each template to
+// such a cluster). Needs at least 16 valid cells.
+ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
+                            const MatchingParams& params);
+
+}  // namespace pickcell

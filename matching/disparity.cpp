@@ -1,0 +1,174 @@
+#include "matching/disparity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace pickcell {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr long kMaxCells = 1L << 24;  // a pose this far off has no usable DM anyway
+
+struct Projected {
+    int row, col;
+    float z;
+};
+
+}  // namespace
+
+DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_points,
+                              const Eigen::Isometry3d& T_world_part, const ClusterView& cluster) {
+    DisparityMap dm;
+    if (!cluster.ok) {
+        dm.message = "cluster view is not usable";
+        return dm;
+    }
+    // Union footprint, in scene cells.
+    int r_min = std::numeric_limits<int>::max(), c_min = r_min;
+    int r_max = std::numeric_limits<int>::min(), c_max = r_max;
+    auto grow = [&](int r, int c) {
+        r_min = std::min(r_min, r), r_max = std::max(r_max, r);
+        c_min = std::min(c_min, c), c_max = std::max(c_max, c);
+    };
+    for (int i = 0; i < cluster.rows * cluster.cols; ++i) {
+        if (cluster.valid(i))
+            grow(cluster.row0 + i / cluster.cols, cluster.col0 + i % cluster.cols);
+    }
+    std::vector<Projected> proj;
+    proj.reserve(template_points.size());
+    for (const Eigen::Vector3f& p : template_points) {
+        const Eigen::Vector3d q = T_world_part * p.cast<double>();
+        const Eigen::Vector2d uv = cluster.projection.project(q);
+        if (!uv.allFinite() || std::abs(uv.x()) > 1e7 || std::abs(uv.y()) > 1e7) continue;
+        const int r = static_cast<int>(std::lround(uv.y())),
+                  c = static_cast<int>(std::lround(uv.x()));
+        proj.push_back({r, c, static_cast<float>(q.z())});
+        grow(r, c);
+    }
+    if (r_min > r_max) {
+        dm.message = "empty footprint";
+        return dm;
+    }
+    if (static_cast<long>(r_max - r_min + 1) * (c_max - c_min + 1) > kMaxCells) {
+        dm.message = "footprint too large";
+        return dm;
+    }
+    dm.row0 = r_min, dm.col0 = c_min;
+    dm.rows = r_max - r_min + 1, dm.cols = c_max - c_min + 1;
+    const std::size_t n = static_cast<std::size_t>(dm.rows) * dm.cols;
+
+    // Template raster: the point nearest the sensor wins a cell.
+    const float toward = static_cast<float>(cluster.projection.towardSensor());
+    std::vector<float> tz(n, kNaN);
+    for (const Projected& p : proj) {
+        float& z = tz[(p.row - dm.row0) * dm.cols + (p.col - dm.col0)];
+        if (std::isnan(z) || toward * (p.z - z) > 0.0f) z = p.z;
+    }
+    std::vector<float> filled = tz;
+    for (int r = 1; r + 1 < dm.rows; ++r) {
+        for (int c = 1; c + 1 < dm.cols; ++c) {
+            if (!std::isnan(tz[r * dm.cols + c])) continue;
+            int k = 0;
+            float sum = 0.0f;
+            for (int dr = -1; dr <= 1; ++dr) {
+                for (int dc = -1; dc <= 1; ++dc) {
+                    const float z = tz[(r + dr) * dm.cols + c + dc];
+                    if (!std::isnan(z)) sum += z, ++k;
+                }
+            }
+            if (k >= 5) filled[r * dm.cols + c] = sum / k;
+        }
+    }
+
+    dm.dz.assign(n, kNaN);
+    dm.cells.assign(n, DisparityMap::Cell::kNeither);
+    double ss = 0.0;
+    for (int r = 0; r < dm.rows; ++r) {
+        for (int c = 0; c < dm.cols; ++c) {
+            const std::size_t i = static_cast<std::size_t>(r) * dm.cols + c;
+            const int w = cluster.windowIndex(dm.row0 + r, dm.col0 + c);
+            const bool has_c = w >= 0 && cluster.valid(w);
+            const bool has_t = !std::isnan(filled[i]);
+            if (has_c && has_t) {
+                dm.dz[i] = filled[i] - cluster.points[w].z();
+                dm.cells[i] = DisparityMap::Cell::kBoth;
+                ss += double(dm.dz[i]) * dm.dz[i];
+                ++dm.n_valid;
+            } else if (has_c || has_t) {
+                dm.cells[i] =
+                    has_t ? DisparityMap::Cell::kTemplateOnly : DisparityMap::Cell::kClusterOnly;
+                ++dm.n_inf;
+            } else {
+                ++dm.n_nan;
+            }
+        }
+    }
+    const double denominator = static_cast<double>(n) - dm.n_nan;  // W*H - N_NaN = N_A + N_Inf
+    dm.overlap_percent = denominator > 0 ? 100.0 * (1.0 - dm.n_inf / denominator) : 0.0;  // (3)
+    if (dm.n_valid > 0) dm.error_mm = std::sqrt(ss / dm.n_valid);                         // (4)
+    dm.ok = dm.n_valid > 0;
+    dm.message = dm.ok ? "ok" : "template and cluster do not overlap";
+    return dm;
+}
+
+cv::Mat disparityImage(const DisparityMap& dm, double range_mm) {
+    if (range_mm <= 0.0) {
+        for (float z : dm.dz) {
+            if (!std::isnan(z)) range_mm = std::max(range_mm, double(std::abs(z)));
+        }
+        range_mm = std::max(range_mm, 1e-3);
+    }
+    // Scale each cell to >= 2 pixels so small maps stay readable; bar on the right.
+    const int s = std::max(1, 400 / std::max(1, std::max(dm.rows, dm.cols)));
+    const int h = std::max(dm.rows * s, 200), bar_x = dm.cols * s + 10, width = bar_x + 90;
+    cv::Mat image(h, width, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat ramp(256, 1, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
+    cv::Mat lut;
+    cv::applyColorMap(ramp, lut, cv::COLORMAP_JET);
+    auto colour = [&](double dz) {
+        const double f = std::clamp((dz + range_mm) / (2 * range_mm), 0.0, 1.0);
+        return lut.at<cv::Vec3b>(static_cast<int>(std::lround(f * 255)));
+    };
+    for (int r = 0; r < dm.rows; ++r) {
+        for (int c = 0; c < dm.cols; ++c) {
+            const std::size_t i = static_cast<std::size_t>(r) * dm.cols + c;
+            cv::Vec3b v(0, 0, 0);
+            if (dm.cells[i] == DisparityMap::Cell::kBoth) v = colour(dm.dz[i]);
+            if (dm.cells[i] == DisparityMap::Cell::kTemplateOnly) v = cv::Vec3b(200, 200, 200);
+            if (dm.cells[i] == DisparityMap::Cell::kClusterOnly) v = cv::Vec3b(110, 110, 110);
+            image(cv::Rect(c * s, r * s, s, s)).setTo(cv::Scalar(v[0], v[1], v[2]));
+        }
+    }
+    const int top = 10, bottom = h - 10;
+    for (int y = top; y <= bottom; ++y) {  // +range at the top
+        const double dz = range_mm - 2 * range_mm * (y - top) / double(bottom - top);
+        const cv::Vec3b v = colour(dz);
+        cv::line(image, {bar_x, y}, {bar_x + 15, y}, cv::Scalar(v[0], v[1], v[2]));
+    }
+    for (int k = 0; k <= 4; ++k) {
+        const int y = top + (bottom - top) * k / 4;
+        char label[32];
+        std::snprintf(label, sizeof label, "%+.3f mm", range_mm * (1 - k / 2.0));
+        cv::putText(image, label, {bar_x + 18, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
+                    cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    return image;
+}
+
+void writeDisparityPng(const DisparityMap& dm, const std::string& path, double range_mm) {
+    bool written = false;
+    try {
+        written = cv::imwrite(path, disparityImage(dm, range_mm));
+    } catch (const cv::Exception& e) {
+        throw FileError(path, e.what());
+    }
+    if (!written) throw FileError(path, "could not write the PNG");
+}
+
+}  // namespace pickcell

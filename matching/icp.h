@@ -1,0 +1,58 @@
+#pragma once
+// Fine alignment: point-to-plane ICP on the cluster's organised grid, solved
+// with Ceres on SE(3) (quaternion manifold x R^3).
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "matching/cluster_view.h"
+#include "matching/icp_cost.h"
+
+namespace pickcell {
+
+// Pose of a centred template: p' = q * a + t, a = p - c (c: template centroid),
+// so t is where the template centroid lands, mm.
+struct CentredPose {
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+struct IcpOptions {
+    int max_iterations = 40;           // association + solve rounds
+    double gate_start_mm = 4.0;        // correspondence gate of round 0, mm
+    double gate_end_mm = 0.5;          // floor of the gate, mm
+    double gate_shrink = 0.7;          // gate_k = max(end, start * shrink^k)
+    double translation_tol_mm = 1e-4;  // convergence: update below both tolerances ...
+    double rotation_tol_rad = 2e-6;    // ... once the gate has reached its floor
+    int solver_iterations = 2;         // Levenberg-Marquardt steps per round
+    int min_correspondences = 16;      // fewer accepted pairs: the alignment failed
+
+    bool IsValid(std::string* error) const;
+};
+
+struct IcpSummary {
+    bool converged = false;
+    int iterations = 0;
+    int inliers = 0;  // accepted correspondences of the final pose
+    double rms_mm = std::numeric_limits<double>::infinity();  // of the accepted residuals
+    double gate_mm = 0.0;                                     // gate of the last round
+    // Mean over all points of the Cauchy weight 1 / (1 + (e / (gate_end/2))^2)
+    // of on-surface pairs: coverage and closeness in one number, for ranking
+    // hypotheses of one template.
+    double score = 0.0;
+    CentredPose pose;
+    std::string message = "alignIcp was not called";
+};
+
+// One association of every point at `pose`: fills corr (same size as a) and
+// returns the number accepted (|r| <= gate). Weights: Cauchy IRLS with scale
+// gate / 2, so the loss tightens as the gate shrinks. `score` as in IcpSummary.
+int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
+              const CentredPose& pose, double gate_mm, double score_scale_mm,
+              std::vector<Correspondence>& corr, double* score = nullptr);
+
+IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
+                    const CentredPose& initial, const IcpOptions& options);
+
+}  // namespace pickcell

@@ -1,0 +1,125 @@
+#include "matching/match.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/params.h"
+#include "matching/align.h"
+#include "matching/cluster_view.h"
+#include "matching/pose.h"
+
+namespace pickcell {
+namespace {
+
+Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& s,
+              const ClusterView& view) {
+    Pick p;
+    p.cluster = cluster;
+    p.template_index = t_index;
+    p.part = t.part;
+    p.template_id = t.id;
+    p.T_world_part = s.T_world_part;
+    const Eigen::Vector3d rpy = rollPitchYaw(s.T_world_part.linear());
+    p.roll_rad = rpy.x(), p.pitch_rad = rpy.y(), p.yaw_rad = rpy.z();
+    p.d_xy_mm = s.T_world_part.translation().head<2>().norm();
+    for (const Eigen::Isometry3d& g : t.grasps) p.T_world_grasp.push_back(s.T_world_part * g);
+    p.overlap_percent = s.overlap_percent;
+    p.error_mm = s.error_mm;
+    p.top_z_mm = view.top_z;
+    return p;
+}
+
+// Selection rule of method.md §4 for one cluster.
+void rank(ClusterMatch& m, const std::vector<Template>& templates, const MatchingParams& params) {
+    int best = -1;
+    for (TemplateScore& s : m.scores) {
+        const Template& t = templates[s.template_index];
+        s.candidate = s.usable && s.overlap_percent >=
+                                      t.min_overlap_percent.value_or(params.min_overlap_percent);
+        if (s.candidate && (best < 0 || s.error_mm < m.scores[best].error_mm)) {
+            best = s.template_index;
+        }
+    }
+    if (best < 0) {
+        m.reason = "no template reaches the overlap threshold";
+        return;
+    }
+    const double max_ef = templates[best].max_error_mm.value_or(params.max_error_mm);
+    if (m.scores[best].error_mm > max_ef) {
+        m.reason = "best candidate's EF exceeds max_error_mm";
+        return;
+    }
+    m.assigned = true;
+    m.reason = "assigned";
+    m.pick.template_index = best;
+}
+
+}  // namespace
+
+MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
+                          const std::vector<Template>& templates, const MatchingParams& params) {
+    MatchResult out;
+    const auto start = std::chrono::steady_clock::now();
+    if (!isValid(params, &out.message)) return out;
+    const int nt = static_cast<int>(templates.size()), nc = static_cast<int>(clusters.size());
+    std::vector<PreparedTemplate> prepared(nt);
+    std::vector<ClusterView> views(nc);
+    std::vector<Alignment> pairs(static_cast<std::size_t>(nt) * nc);
+
+    tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(0, nt + nc, [&](int i) {
+            if (i < nt) {
+                prepared[i] = prepareTemplate(templates[i], params);
+            } else {
+                views[i - nt] = makeClusterView(scene, clusters[i - nt], params);
+            }
+        });
+        tbb::parallel_for(0, nt * nc, [&](int i) {
+            pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
+        });
+    });
+
+    out.clusters.resize(nc);
+    for (int c = 0; c < nc; ++c) {
+        ClusterMatch& m = out.clusters[c];
+        if (!views[c].ok) {
+            m.reason = "cluster too small or degenerate";
+            continue;
+        }
+        for (int t = 0; t < nt; ++t) {
+            const Alignment& a = pairs[static_cast<std::size_t>(c) * nt + t];
+            TemplateScore s;
+            s.template_index = t;
+            s.usable = a.usable && a.disparity.ok;
+            s.converged = a.converged;
+            s.iterations = a.iterations;
+            s.overlap_percent = a.disparity.overlap_percent;
+            s.error_mm = a.disparity.error_mm;
+            s.T_world_part = a.T_world_part;
+            s.message = a.message;
+            m.scores.push_back(s);
+        }
+        rank(m, templates, params);
+        if (!m.assigned) continue;
+        const int t = m.pick.template_index;
+        m.pick = makePick(c, t, templates[t], m.scores[t], views[c]);
+        m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
+        out.picks.push_back(m.pick);
+    }
+    const bool by_height = params.pick_order == "highest";
+    std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {
+        return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
+    });
+    out.alignments = nt * nc;
+    out.ok = true;
+    out.message =
+        std::to_string(out.picks.size()) + " of " + std::to_string(nc) + " clusters assigned";
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+}  // namespace pickcell

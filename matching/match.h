@@ -1,0 +1,68 @@
+#pragma once
+// Identification and pick poses for every selected cluster (method.md §4):
+// every template is aligned to every cluster, the templates with
+// OF >= threshold form the candidate set M, the lowest EF in M wins; an empty
+// M leaves the cluster unassigned and without a pick.
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/range_map.h"
+#include "matching/disparity.h"
+#include "matching/matching_params.h"
+#include "templates/template.h"
+
+namespace pickcell {
+
+// One template against one cluster.
+struct TemplateScore {
+    int template_index = -1;
+    bool usable = false;     // the ICP produced a pose
+    bool converged = false;  // ... and met its tolerances
+    bool candidate = false;  // in M: usable and OF >= its threshold
+    int iterations = 0;
+    double overlap_percent = 0.0;                               // OF, %
+    double error_mm = std::numeric_limits<double>::infinity();  // EF, mm
+    Eigen::Isometry3d T_world_part = Eigen::Isometry3d::Identity();
+    std::string message = "not aligned";
+};
+
+struct Pick {
+    int cluster = -1;
+    int template_index = -1;
+    std::string part;
+    int template_id = 0;
+    Eigen::Isometry3d T_world_part = Eigen::Isometry3d::Identity();  // p_world = T * p_template
+    // R = Rz(yaw) Ry(pitch) Rx(roll), radians (matching/pose.h).
+    double roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;
+    double d_xy_mm = 0.0;                          // sqrt(Tx^2 + Ty^2)
+    std::vector<Eigen::Isometry3d> T_world_grasp;  // each template grasp through the pose
+    double overlap_percent = 0.0, error_mm = 0.0;
+    double top_z_mm = 0.0;  // highest point of the cluster, for "topmost first"
+};
+
+struct ClusterMatch {
+    bool assigned = false;
+    std::string reason = "not matched";
+    std::vector<TemplateScore> scores;  // one per template, in template order
+    Pick pick;                          // meaningful only if assigned
+    DisparityMap disparity;             // of the winning template
+};
+
+struct MatchResult {
+    bool ok = false;
+    std::string message = "matchClusters was not called";
+    std::vector<ClusterMatch> clusters;  // one per input cluster
+    std::vector<Pick> picks;             // assigned clusters only, in pick order
+    int alignments = 0;
+    double seconds = 0.0;  // wall time
+};
+
+// All template x cluster pairs on params.threads workers (TBB). Each pair is
+// computed independently and deterministically into its own slot, so the result
+// does not depend on the thread count.
+MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
+                          const std::vector<Template>& templates, const MatchingParams& params);
+
+}  // namespace pickcell
