@@ -12,7 +12,8 @@ target_link_libraries(pickcell PRIVATE
     spdlog::spdlog CLI11::CLI11)
 
 # The cell server's protocol and sockets (no pipeline dependency: testable alone).
-add_library(pickcell_server server/protocol.cpp server/cell_server.cpp)
+find_package(SQLite3 REQUIRED)
+add_library(pickcell_server server/protocol.cpp server/cell_server.cpp server/cycle_history.cpp)
 target_link_libraries(pickcell_server PUBLIC pickcell_core Eigen3::Eigen Threads::Threads
-    PRIVATE nlohmann_json::nlohmann_json)
+    PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_link_libraries(pickcell PRIVATE pickcell_server)

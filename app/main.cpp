@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
         addPendingCommand(app, "template", "Author and check the template database"),
         addPendingCommand(app, "calibrate", "Calibrate sensor, plate and robot"),
         addPendingCommand(app, "eval", "Evaluate the pipeline on ground-truth scenes"),
+        addHistoryCommand(app),
         addConfigCommand(app),
         addExportCommand(app),
     };
