@@ -1,3 +1,4 @@
-# pickcell_segmentation: header-only until its module issue lands.
-add_library(pickcell_segmentation INTERFACE)
-target_link_libraries(pickcell_segmentation INTERFACE pickcell_core)
+add_library(pickcell_segmentation
+    clustering.cpp grid_bounds.cpp plate.cpp plate_io.cpp restoration.cpp segment.cpp
+    selection.cpp statistical_filter.cpp)
+target_link_libraries(pickcell_segmentation PUBLIC pickcell_core PRIVATE yaml-cpp)

@@ -7,27 +7,39 @@ namespace pickcell {
 
 // `plate`: which cells belong to the plate (method.md §2).
 struct PlateParams {
-    std::string method = "plane";  // zmax: the paper's threshold; plane: fitted plane + margin
-    double margin_mm = 0.5;        // cells within this height above the model are plate
-    double inlier_mm = 0.3;        // plane fit: residual of an inlier
+    std::string method = "plane";   // zmax: the paper's threshold; plane: fitted plane + margin
+    double margin_mm = 0.5;         // cells within this height above the model are plate
+    double inlier_mm = 0.3;         // plane fit: residual of an inlier
+    int ransac_iterations = 200;    // plane fit: random 3-cell hypotheses
+    int seed = 1;                   // plane fit: seed of the hypothesis sampler
+    double min_inlier_ratio = 0.5;  // plane fit fails below this share of inliers
 
     template <class V>
     void visit(V& v) {
         v.choice("method", method, "zmax: paper's z_max threshold; plane: robust fitted plane",
                  {"zmax", "plane"});
-        v.number("margin_mm", margin_mm, "height above the plate model still counted as plate",
-                 0.0, 100.0, "mm");
+        v.number("margin_mm", margin_mm, "height above the plate model still counted as plate", 0.0,
+                 100.0, "mm");
         v.number("inlier_mm", inlier_mm, "plane fit: largest residual of an inlier", 0.001, 10.0,
                  "mm");
+        v.number("ransac_iterations", ransac_iterations, "plane fit: RANSAC hypotheses", 1, 100000,
+                 "");
+        v.number("seed", seed, "plane fit: seed of the RANSAC sampler (runs are reproducible)", 0,
+                 2147483647, "");
+        v.number("min_inlier_ratio", min_inlier_ratio,
+                 "plane fit: the fit fails if fewer valid cells than this share are inliers", 0.0,
+                 1.0, "");
     }
 };
 
 // `filter`: statistical filter of sparse transition points (method.md §3.1).
 struct FilterParams {
     bool enabled = true;
-    int neighbours = 20;        // n nearest neighbours for d_mean
-    double alpha = 0.05;        // keep d_mean <= mu + alpha * sigma
-    int histogram_bins = 256;   // bins of the d_mean histogram
+    int neighbours = 20;         // n nearest neighbours for d_mean
+    double alpha = 1.0;          // keep d_mean <= mu + alpha * sigma
+    int histogram_bins = 1024;   // bins of the d_mean histogram
+    std::string mu = "peak";     // peak: mode of the histogram; min: lowest d_mean (paper)
+    double max_search_mm = 5.0;  // a point with fewer than n neighbours this close is isolated
 
     template <class V>
     void visit(V& v) {
@@ -36,10 +48,16 @@ struct FilterParams {
                  "points");
         v.number("alpha", alpha, "keep points with d_mean <= mu + alpha * sigma", 0.0, 100.0, "");
         v.number("histogram_bins", histogram_bins, "bins of the d_mean histogram", 8, 65536, "");
+        v.choice("mu", mu, "mu of the d_mean histogram: peak (mode) or min (lowest d_mean)",
+                 {"peak", "min"});
+        v.number("max_search_mm", max_search_mm,
+                 "points without n neighbours within this distance are isolated and removed", 0.001,
+                 1000.0, "mm");
     }
 };
 
-// `clustering`: Euclidean clustering, RBNN / g-RBNN (method.md §3.2).
+// `clustering`: Euclidean clustering, RBNN / g-RBNN (method.md §3.2). The distance is
+// sqrt((sx dx)^2 + (sy dy)^2 + (sz dz)^2); scales of 1 give the Euclidean distance.
 struct ClusteringParams {
     double distance_mm = 1.0;  // d_ThE: cells closer than this are in one cluster
     int min_points = 200;      // smaller clusters are noise
@@ -63,6 +81,8 @@ struct ClusteringParams {
 struct SelectionParams {
     bool enabled = true;
     int min_overlap_points = 1;  // points each cluster needs in the overlap to compare heights
+    double min_height_mm = 0.5;  // mean z difference below which neither cluster is occluded
+    int overlap_margin = 3;      // cells added around the box overlap before comparing heights
 
     template <class V>
     void visit(V& v) {
@@ -70,6 +90,29 @@ struct SelectionParams {
         v.number("min_overlap_points", min_overlap_points,
                  "points each cluster needs in the overlap region to be compared", 1, 1000000,
                  "points");
+        v.number("min_height_mm", min_height_mm,
+                 "the lower cluster is occluded only if its mean z in the overlap is lower by more",
+                 0.0, 1000.0, "mm");
+        v.number("overlap_margin", overlap_margin,
+                 "cells added on every side of the box overlap before comparing heights (0 = "
+                 "paper; > 0 also catches a part lying wholly inside another's box)",
+                 0, 1000, "cells");
+    }
+};
+
+// `restoration`: give clusters back the object cells the filter removed (method.md §3.4).
+// Unclaimed object cells join the nearest cluster they connect to under the clustering
+// distance, one ring of neighbours per step (restoration.h has the exact rule).
+struct RestorationParams {
+    bool enabled = true;
+    int max_steps = 20;  // growth steps; each reaches at most clustering.distance_mm further
+
+    template <class V>
+    void visit(V& v) {
+        v.flag("enabled", enabled, "give selected clusters back their unfiltered cells");
+        v.number("max_steps", max_steps,
+                 "growth steps from the filtered cluster (each <= clustering.distance_mm)", 1,
+                 100000, "steps");
     }
 };
 

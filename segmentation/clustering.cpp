@@ -1,0 +1,95 @@
+#include "segmentation/clustering.h"
+
+#include <algorithm>
+
+#include "segmentation/grid_bounds.h"
+#include "segmentation/union_find.h"
+
+namespace pickcell {
+
+std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cells,
+                                     const ClusteringParams& params) {
+    const int rows = map.rows(), cols = map.cols();
+    std::vector<uint8_t> member = cellMask(map, cells);
+    const GridBounds bounds = gridBounds(map, member);
+    const float d = static_cast<float>(params.distance_mm);
+    const float d2 = d * d;
+    // Window radii: a cell of column c' with |c' - c| > rc(c) is >= d/sx away in x alone.
+    std::vector<int> rc(cols), rr(rows);
+    for (int c = 0; c < cols; ++c) rc[c] = bounds.x.radiusFor(c, d / params.scale_x);
+    for (int r = 0; r < rows; ++r) rr[r] = bounds.y.radiusFor(r, d / params.scale_y);
+    std::vector<Point3f> pts(map.size());  // members only, NaN elsewhere
+    for (CellIndex i : cells) pts[i] = map[i];
+
+    UnionFind uf(map.size());
+    auto close = [&](CellIndex a, CellIndex b) {
+        return clusterDistance2(pts[a], pts[b], params) < d2;  // false for NaN
+    };
+    // Pass 1: the four forward 8-neighbours, which join almost every surface.
+    for (CellIndex a : cells) {
+        const int r = map.rowOf(a), c = map.colOf(a);
+        if (c + 1 < cols && close(a, a + 1)) uf.unite(a, a + 1);
+        if (r + 1 < rows) {
+            const CellIndex b = a + cols;
+            if (c > 0 && close(a, b - 1)) uf.unite(a, b - 1);
+            if (close(a, b)) uf.unite(a, b);
+            if (c + 1 < cols && close(a, b + 1)) uf.unite(a, b + 1);
+        }
+    }
+    // Pass 2: the forward half of each window. A pair already in one set (by the
+    // snapshot of pass 1, which only ever merges further) needs no distance test.
+    // Pairs (a, b) with b before a are tested from b, whose window holds a.
+    std::vector<int32_t> label(map.size(), -1);
+    for (CellIndex a : cells) label[a] = uf.find(a);
+    for (CellIndex a : cells) {
+        const int r = map.rowOf(a), c = map.colOf(a);
+        const int32_t la = label[a];
+        const int wr = rr[r], wc = rc[c];
+        const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
+        const int r1 = std::min(rows - 1, r + wr);
+        for (int r2 = r; r2 <= r1; ++r2) {
+            const CellIndex base = r2 * cols;
+            for (int c2 = (r2 == r ? c + 1 : c0); c2 <= c1; ++c2) {
+                const CellIndex b = base + c2;
+                if (label[b] == la || label[b] < 0) continue;
+                if (close(a, b)) uf.unite(a, b);
+            }
+        }
+    }
+    for (CellIndex a : cells) label[a] = uf.find(a);
+    return label;
+}
+
+Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
+                             const ClusteringParams& params) {
+    Clustering out;
+    const std::vector<int32_t> label = componentLabels(map, cells, params);
+    // Roots are each component's smallest cell, so visiting cells in row-major
+    // order meets the components in the order of their first cell.
+    std::vector<CellIndex> sorted = cells;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<int32_t> slot(map.size(), -1);  // root -> component number
+    std::vector<CellIndices> components;
+    for (CellIndex a : sorted) {
+        int32_t& s = slot[label[a]];
+        if (s < 0) {
+            s = static_cast<int32_t>(components.size());
+            components.emplace_back();
+        }
+        components[s].push_back(a);
+    }
+    for (CellIndices& comp : components) {
+        if (static_cast<int>(comp.size()) < params.min_points) {
+            ++out.noise_clusters;
+            out.noise_points += static_cast<int>(comp.size());
+        } else {
+            out.clusters.push_back(std::move(comp));
+        }
+    }
+    out.ok = true;
+    out.message = std::to_string(out.clusters.size()) + " clusters, " +
+                  std::to_string(out.noise_clusters) + " noise components";
+    return out;
+}
+
+}  // namespace pickcell

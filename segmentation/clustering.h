@@ -1,0 +1,44 @@
+#pragma once
+// Euclidean clustering, RBNN / g-RBNN (method.md §3.2, paper §4.2).
+//
+// Clusters are the connected components of the graph joining two points when
+// D(p, q) = sqrt((sx Δx)² + (sy Δy)² + (sz Δz)²) < d_ThE: exactly single
+// linkage cut at d_ThE, so two clusters satisfy min D >= d_ThE (paper eq. 1).
+// Components with fewer than min_points points are noise.
+#include <string>
+#include <vector>
+
+#include "core/range_map.h"
+#include "segmentation/segmentation_params.h"
+
+namespace pickcell {
+
+struct Clustering {
+    bool ok = false;
+    std::string message = "euclideanClusters was not called";
+    // Each cluster's cells in row-major order; clusters ordered by their first cell.
+    std::vector<CellIndices> clusters;
+    int noise_clusters = 0;  // components below min_points
+    int noise_points = 0;
+};
+
+// On the grid: every cell's window is sized so that all cells within d_ThE lie in
+// it (grid_bounds.h); pairs are joined with union-find, so cost is linear in the
+// points for a bounded window.
+Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
+                             const ClusteringParams& params);
+
+// g-RBNN distance² between two points.
+inline float clusterDistance2(const Point3f& a, const Point3f& b, const ClusteringParams& p) {
+    const float dx = static_cast<float>(p.scale_x) * (a.x - b.x);
+    const float dy = static_cast<float>(p.scale_y) * (a.y - b.y);
+    const float dz = static_cast<float>(p.scale_z) * (a.z - b.z);
+    return dx * dx + dy * dy + dz * dz;
+}
+
+// Connected components of `cells` under the clustering distance as union-find
+// roots, for reuse by other stages: label[i] = root of cell i, -1 for non-members.
+std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cells,
+                                     const ClusteringParams& params);
+
+}  // namespace pickcell

@@ -1,0 +1,100 @@
+#include "segmentation/grid_bounds.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pickcell {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Distance from v to the interval [lo, hi]; +inf for an empty interval.
+float toInterval(float v, float lo, float hi) {
+    if (lo > hi) return kInf;
+    return std::max({0.0f, lo - v, v - hi});
+}
+
+// Distance between [a_lo, a_hi] and [b_lo, b_hi]; +inf if either is empty.
+float betweenIntervals(float a_lo, float a_hi, float b_lo, float b_hi) {
+    if (a_lo > a_hi || b_lo > b_hi) return kInf;
+    return std::max({0.0f, b_lo - a_hi, a_lo - b_hi});
+}
+
+}  // namespace
+
+AxisBound::AxisBound(std::vector<float> lo, std::vector<float> hi)
+    : lo_(std::move(lo)), hi_(std::move(hi)) {
+    const int n = size();
+    pre_lo_.assign(n, kInf);
+    pre_hi_.assign(n, -kInf);
+    suf_lo_.assign(n, kInf);
+    suf_hi_.assign(n, -kInf);
+    for (int i = 0; i < n; ++i) {
+        pre_lo_[i] = std::min(lo_[i], i > 0 ? pre_lo_[i - 1] : kInf);
+        pre_hi_[i] = std::max(hi_[i], i > 0 ? pre_hi_[i - 1] : -kInf);
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        suf_lo_[i] = std::min(lo_[i], i + 1 < n ? suf_lo_[i + 1] : kInf);
+        suf_hi_[i] = std::max(hi_[i], i + 1 < n ? suf_hi_[i + 1] : -kInf);
+    }
+}
+
+float AxisBound::outside(int i, float v, int radius) const {
+    float d = kInf;
+    if (i + radius + 1 < size()) {
+        d = std::min(d, toInterval(v, suf_lo_[i + radius + 1], suf_hi_[i + radius + 1]));
+    }
+    if (i - radius - 1 >= 0) {
+        d = std::min(d, toInterval(v, pre_lo_[i - radius - 1], pre_hi_[i - radius - 1]));
+    }
+    return d;
+}
+
+float AxisBound::outsideLine(int i, int radius) const {
+    float d = kInf;
+    if (i + radius + 1 < size()) {
+        const int j = i + radius + 1;
+        d = std::min(d, betweenIntervals(lo_[i], hi_[i], suf_lo_[j], suf_hi_[j]));
+    }
+    if (i - radius - 1 >= 0) {
+        const int j = i - radius - 1;
+        d = std::min(d, betweenIntervals(lo_[i], hi_[i], pre_lo_[j], pre_hi_[j]));
+    }
+    return d;
+}
+
+int AxisBound::radiusFor(int i, float d) const {
+    int radius = 0;
+    while (radius < size() && outsideLine(i, radius) < d) ++radius;
+    return radius;
+}
+
+GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member) {
+    const int rows = map.rows(), cols = map.cols();
+    std::vector<float> col_lo(cols, kInf), col_hi(cols, -kInf);
+    std::vector<float> row_lo(rows, kInf), row_hi(rows, -kInf);
+    for (int r = 0; r < rows; ++r) {
+        const Point3f* p = &map.cells()[static_cast<std::size_t>(r) * cols];
+        const uint8_t* m = &member[static_cast<std::size_t>(r) * cols];
+        float rlo = kInf, rhi = -kInf;
+        for (int c = 0; c < cols; ++c) {
+            if (!m[c]) continue;
+            col_lo[c] = std::min(col_lo[c], p[c].x);
+            col_hi[c] = std::max(col_hi[c], p[c].x);
+            rlo = std::min(rlo, p[c].y);
+            rhi = std::max(rhi, p[c].y);
+        }
+        row_lo[r] = rlo;
+        row_hi[r] = rhi;
+    }
+    return {AxisBound(std::move(col_lo), std::move(col_hi)),
+            AxisBound(std::move(row_lo), std::move(row_hi))};
+}
+
+std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells) {
+    std::vector<uint8_t> mask(map.size(), 0);
+    for (CellIndex i : cells) mask[i] = 1;
+    return mask;
+}
+
+}  // namespace pickcell

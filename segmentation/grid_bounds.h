@@ -1,0 +1,52 @@
+#pragma once
+// Lower bounds on the distance from a cell to every cell outside a window
+// around it, so that searches on the organised grid can stop provably.
+//
+// Real cells carry their own x and y (method.md §1), so the nominal spacing
+// proves nothing. Instead, for a set S of cells, let X_c = [min x, max x] over
+// the cells of S in column c. Every cell of S in a column c' > c + R has
+// x' in U = [min_{c'>c+R} min X_c', max_{c'>c+R} max X_c'] (a suffix range),
+// so |x' - x| >= dist(x, U); the same holds to the left with a prefix range,
+// and along y per row. A cell outside the window (|c'-c| > Rc or |r'-r| > Rr)
+// is then at least min(bx(c, Rc), by(r, Rr)) away, whatever the z.
+#include <limits>
+#include <vector>
+
+#include "core/range_map.h"
+
+namespace pickcell {
+
+// One axis (x over columns or y over rows) of the bound.
+class AxisBound {
+  public:
+    AxisBound() = default;
+    // lo[i] / hi[i]: coordinate range of the set's cells in line i (lo > hi if none).
+    AxisBound(std::vector<float> lo, std::vector<float> hi);
+
+    int size() const { return static_cast<int>(lo_.size()); }
+    // Smallest |v' - v| over the set's cells in lines i' with |i' - i| > radius;
+    // +inf if there are none.
+    float outside(int i, float v, int radius) const;
+    // Same, for every v in the line's own range [lo_i, hi_i] (a per-line bound).
+    float outsideLine(int i, int radius) const;
+    // Smallest radius with outsideLine(i, radius) >= d (at most size()).
+    int radiusFor(int i, float d) const;
+
+  private:
+    std::vector<float> lo_, hi_;          // per line
+    std::vector<float> pre_lo_, pre_hi_;  // range of lines [0, i]
+    std::vector<float> suf_lo_, suf_hi_;  // range of lines [i, n)
+};
+
+struct GridBounds {
+    AxisBound x;  // over columns
+    AxisBound y;  // over rows
+};
+
+// Bounds of the cells of `member` (a mask over the map, 1 = in the set).
+GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member);
+
+// 1 for every listed cell, 0 elsewhere; size map.size().
+std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells);
+
+}  // namespace pickcell

@@ -1,0 +1,99 @@
+#include "segmentation/restoration.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "segmentation/clustering.h"
+#include "segmentation/grid_bounds.h"
+
+namespace pickcell {
+
+Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells,
+                            const std::vector<CellIndices>& clusters,
+                            const ClusteringParams& metric, const RestorationParams& params) {
+    Restoration out;
+    if (!params.enabled) {
+        out.clusters = clusters;
+        out.ok = true;
+        out.message = "restoration disabled";
+        return out;
+    }
+    const int rows = map.rows(), cols = map.cols();
+    const std::vector<uint8_t> member = cellMask(map, object_cells);
+    const GridBounds bounds = gridBounds(map, member);
+    const float d = static_cast<float>(metric.distance_mm), d2 = d * d;
+    std::vector<int> rc(cols), rr(rows);
+    for (int c = 0; c < cols; ++c) rc[c] = bounds.x.radiusFor(c, d / metric.scale_x);
+    for (int r = 0; r < rows; ++r) rr[r] = bounds.y.radiusFor(r, d / metric.scale_y);
+
+    // owner: cluster number; -1 unowned object cell; -2 not an object cell.
+    std::vector<int32_t> owner(map.size(), -2);
+    for (CellIndex i : object_cells) owner[i] = -1;
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        for (CellIndex i : clusters[k]) owner[i] = static_cast<int32_t>(k);
+    }
+    auto window = [&](CellIndex u, auto&& visit) {
+        const int r = map.rowOf(u), c = map.colOf(u);
+        const int r0 = std::max(0, r - rr[r]), r1 = std::min(rows - 1, r + rr[r]);
+        const int c0 = std::max(0, c - rc[c]), c1 = std::min(cols - 1, c + rc[c]);
+        for (int r2 = r0; r2 <= r1; ++r2) {
+            for (int c2 = c0; c2 <= c1; ++c2) visit(r2 * cols + c2);
+        }
+    };
+    // Step 1 looks from every unowned cell; later steps only at unowned cells
+    // near the cells that joined in the previous step: an unowned cell with an
+    // owner nearby at an earlier step would already have joined then.
+    CellIndices candidates;
+    for (CellIndex i : object_cells) {
+        if (owner[i] == -1) candidates.push_back(i);
+    }
+    std::vector<uint8_t> queued(map.size(), 0);
+    std::vector<std::pair<CellIndex, int32_t>> joins;
+    for (int step = 1; step <= params.max_steps && !candidates.empty(); ++step) {
+        joins.clear();
+        for (CellIndex u : candidates) {
+            queued[u] = 0;
+            float best = std::numeric_limits<float>::infinity();
+            int32_t best_owner = -1;
+            window(u, [&](CellIndex v) {
+                const int32_t o = owner[v];
+                if (o < 0) return;
+                const float dv = clusterDistance2(map[u], map[v], metric);
+                if (dv < d2 && (dv < best || (dv == best && o < best_owner))) {
+                    best = dv;
+                    best_owner = o;
+                }
+            });
+            if (best_owner >= 0) joins.emplace_back(u, best_owner);
+        }
+        if (joins.empty()) break;
+        for (const auto& [u, o] : joins) owner[u] = o;
+        out.regained += static_cast<int>(joins.size());
+        out.steps = step;
+        candidates.clear();
+        for (const auto& join : joins) {
+            window(join.first, [&](CellIndex v) {
+                if (owner[v] == -1 && !queued[v] &&
+                    clusterDistance2(map[join.first], map[v], metric) < d2) {
+                    queued[v] = 1;
+                    candidates.push_back(v);
+                }
+            });
+        }
+    }
+    out.clusters.assign(clusters.size(), {});
+    for (CellIndex i : object_cells) {
+        if (owner[i] >= 0) {
+            out.clusters[owner[i]].push_back(i);
+        } else {
+            ++out.unclaimed;
+        }
+    }
+    for (auto& cl : out.clusters) std::sort(cl.begin(), cl.end());
+    out.ok = true;
+    out.message =
+        std::to_string(out.regained) + " cells regained in " + std::to_string(out.steps) + " steps";
+    return out;
+}
+
+}  // namespace pickcell

@@ -1,0 +1,35 @@
+#pragma once
+// Cluster restoration (method.md §3.4, paper §4.4).
+//
+// Filtering erodes clusters; restoration gives each cluster back the plate-free,
+// unfiltered cells of its region without taking cells of a neighbour. Rule:
+// step 0 owns every cell of every cluster (selected or not, so occluded
+// neighbours keep theirs). At step t = 1..max_steps, each object cell u owned
+// by nobody, that has owned cells v with D(u, v) < d_ThE (the clustering
+// distance), joins the owner of the nearest such v (smallest D, then smallest
+// cluster number); all joins of a step happen at once, so the result does not
+// depend on the visiting order. It stops at the first step without joins.
+#include <string>
+#include <vector>
+
+#include "core/range_map.h"
+#include "segmentation/segmentation_params.h"
+
+namespace pickcell {
+
+struct Restoration {
+    bool ok = false;
+    std::string message = "restoreClusters was not called";
+    std::vector<CellIndices> clusters;  // per input cluster, row-major
+    int regained = 0;                   // object cells given to a cluster
+    int unclaimed = 0;                  // object cells left with no cluster
+    int steps = 0;                      // steps that assigned cells
+};
+
+// object_cells: every plate-free cell (a superset of the clusters' cells).
+// Disabled, the clusters are returned unchanged.
+Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells,
+                            const std::vector<CellIndices>& clusters,
+                            const ClusteringParams& metric, const RestorationParams& params);
+
+}  // namespace pickcell

@@ -1,0 +1,185 @@
+#include "segmentation/selection.h"
+
+#include <gtest/gtest.h>
+
+#include <tuple>
+
+#include "test_maps.h"
+
+namespace pickcell {
+namespace {
+
+CellIndices boxCells(const RangeMap& map, int r0, int r1, int c0, int c1) {
+    CellIndices out;
+    for (int r = r0; r <= r1; ++r) {
+        for (int c = c0; c <= c1; ++c) out.push_back(map.index(r, c));
+    }
+    return out;
+}
+
+// Placement of B_j's interval relative to B_i's [10, 19] on one axis: the four
+// relations of the paper's Table 1 (overlapping the low end, the high end, inside,
+// containing), giving 4 x 4 = 16 box overlap cases.
+std::pair<int, int> relation(int k) {
+    switch (k) {
+        case 0:
+            return {5, 12};  // covers the low end
+        case 1:
+            return {15, 24};  // covers the high end
+        case 2:
+            return {12, 16};  // inside
+        default:
+            return {5, 24};  // contains
+    }
+}
+
+// (row relation, column relation, upper part is an ellipse rather than a rectangle)
+class OverlapCaseTest : public ::testing::TestWithParam<std::tuple<int, int, bool>> {};
+
+// Cluster i: a flat plate at 1 mm filling [10,19]^2 except where j lies on it;
+// cluster j: a part at 4 mm filling its box (rectangle) or the ellipse inscribed
+// in it. In every case j is on top and i is occluded, with one exception that is
+// the paper's rule (margin 0): a rectangular j covers the whole box overlap, so i
+// has no point there and both stay. The default margin (3 cells) catches it.
+// When j spans i on one axis ("contains") it may cut off a whole side of i: the
+// visible part's box then no longer meets j's box and, as in the paper, the two
+// are not compared (a known limit of box overlaps: both stay).
+TEST_P(OverlapCaseTest, LowerMeanIsOccluded) {
+    const auto [row_case, col_case, ellipse] = GetParam();
+    const auto [jr0, jr1] = relation(row_case);
+    const auto [jc0, jc1] = relation(col_case);
+    RangeMap map(30, 30);
+    test::fillBox(map, 10, 19, 10, 19, 1.0f);
+    CellIndices upper;
+    for (CellIndex i : boxCells(map, jr0, jr1, jc0, jc1)) {
+        const double u = (map.rowOf(i) - 0.5 * (jr0 + jr1)) / (0.5 * (jr1 - jr0) + 0.5);
+        const double v = (map.colOf(i) - 0.5 * (jc0 + jc1)) / (0.5 * (jc1 - jc0) + 0.5);
+        if (ellipse && u * u + v * v > 1.0) continue;
+        map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 4.0f};
+        upper.push_back(i);
+    }
+    CellIndices lower;
+    for (CellIndex i : boxCells(map, 10, 19, 10, 19)) {
+        if (map[i].z == 1.0f) lower.push_back(i);
+    }
+    CellBox o;
+    ASSERT_TRUE(boxesOverlap(boundingBox(map, upper), CellBox{10, 19, 10, 19}, &o));
+    if (lower.empty()) return;  // "contains" on both axes: j hides i completely
+    const std::vector<CellIndices> clusters = {upper, lower};
+    const Selection s = selectClusters(map, clusters, SelectionParams{});
+    ASSERT_TRUE(s.ok);
+    const bool meet = boxesOverlap(boundingBox(map, upper), boundingBox(map, lower), &o);
+    if (row_case != 3 && col_case != 3) {
+        ASSERT_TRUE(meet);
+    }
+    if (!meet) {
+        EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 1}));
+        return;
+    }
+    EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 0}));
+    ASSERT_EQ(s.occlusions.size(), 1u);
+    EXPECT_EQ(s.occlusions[0].upper, 0);
+    EXPECT_EQ(s.occlusions[0].lower, 1);
+    EXPECT_EQ(s.occluded_by[1], std::vector<int>{0});
+    EXPECT_TRUE(s.occluded_by[0].empty());
+    EXPECT_DOUBLE_EQ(s.occlusions[0].upper_mean_z, 4.0);
+    EXPECT_DOUBLE_EQ(s.occlusions[0].lower_mean_z, 1.0);
+    SelectionParams paper;
+    paper.overlap_margin = 0;
+    bool lower_in_overlap = false;
+    for (CellIndex i : lower) {
+        lower_in_overlap |= map.rowOf(i) >= o.row_min && map.rowOf(i) <= o.row_max &&
+                            map.colOf(i) >= o.col_min && map.colOf(i) <= o.col_max;
+    }
+    if (!ellipse) {
+        EXPECT_FALSE(lower_in_overlap);
+    }
+    EXPECT_EQ(selectClusters(map, clusters, paper).selected[1], lower_in_overlap ? 0 : 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Table1, OverlapCaseTest,
+                         ::testing::Combine(::testing::Range(0, 4), ::testing::Range(0, 4),
+                                            ::testing::Bool()));
+
+TEST(Selection, DisjointBoxesKeepBoth) {
+    RangeMap map(30, 30);
+    test::fillBox(map, 0, 9, 0, 9, 1.0f);
+    test::fillBox(map, 0, 9, 10, 19, 5.0f);  // touching boxes do not overlap
+    const Selection s = selectClusters(
+        map, {boxCells(map, 0, 9, 0, 9), boxCells(map, 0, 9, 10, 19)}, SelectionParams{});
+    EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 1}));
+    EXPECT_TRUE(s.occlusions.empty());
+    EXPECT_EQ(s.compared_pairs, 0);
+}
+
+TEST(Selection, BoxesOverlapButPointsDoNot) {
+    // An L-shaped high cluster and a low square in the L's notch: the boxes overlap,
+    // but the overlap region (grown by the margin, 3) holds points of the square
+    // only, so both stay.
+    RangeMap map(30, 30);
+    CellIndices ell = boxCells(map, 0, 19, 0, 3);
+    for (CellIndex i : boxCells(map, 16, 19, 4, 19)) ell.push_back(i);
+    std::sort(ell.begin(), ell.end());
+    const CellIndices square = boxCells(map, 5, 12, 8, 16);
+    for (CellIndex i : ell) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 5.0f};
+    for (CellIndex i : square) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 1.0f};
+    CellBox o;
+    ASSERT_TRUE(boxesOverlap(boundingBox(map, ell), boundingBox(map, square), &o));
+    const Selection s = selectClusters(map, {ell, square}, SelectionParams{});
+    EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 1}));
+    EXPECT_TRUE(s.occlusions.empty());
+    // A margin that reaches the L's arms makes the comparison happen.
+    SelectionParams wide;
+    wide.overlap_margin = 5;
+    EXPECT_EQ(selectClusters(map, {ell, square}, wide).selected, (std::vector<uint8_t>{1, 0}));
+}
+
+TEST(Selection, EqualHeightsSideBySideKeepBoth) {
+    // Two diagonal bars whose boxes overlap at the same height (0.02 mm apart).
+    RangeMap map(20, 20);
+    CellIndices a, b;
+    for (int k = 0; k < 15; ++k) {
+        for (int w = 0; w < 2; ++w) {
+            a.push_back(map.index(k, k + w));
+            b.push_back(map.index(k + 4, k + w));
+        }
+    }
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    for (CellIndex i : a) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 2.00f};
+    for (CellIndex i : b) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 2.02f};
+    SelectionParams p;
+    EXPECT_EQ(selectClusters(map, {a, b}, p).selected, (std::vector<uint8_t>{1, 1}));
+    p.min_height_mm = 0.0;  // the paper's rule: any difference decides
+    const Selection s = selectClusters(map, {a, b}, p);
+    EXPECT_EQ(s.selected, (std::vector<uint8_t>{0, 1}));
+    EXPECT_EQ(s.occluded_by[0], std::vector<int>{1});
+}
+
+TEST(Selection, ChainAndDisabled) {
+    // C under B under A: B and C are both occluded; A occludes B, B occludes C (C
+    // shows through a notch of B, 3 cells from A's box: A occludes C too).
+    RangeMap map(30, 30);
+    test::fillBox(map, 0, 19, 0, 19, 1.0f);
+    test::fillBox(map, 5, 14, 5, 14, 3.0f);
+    test::fillBox(map, 8, 11, 8, 11, 6.0f);
+    test::fillBox(map, 5, 7, 14, 14, 1.0f);
+    CellIndices a = boxCells(map, 8, 11, 8, 11), b, c;
+    for (CellIndex i : boxCells(map, 5, 14, 5, 14)) {
+        if (map[i].z == 3.0f) b.push_back(i);
+    }
+    for (CellIndex i : boxCells(map, 0, 19, 0, 19)) {
+        if (map[i].z == 1.0f) c.push_back(i);
+    }
+    const Selection s = selectClusters(map, {a, b, c}, SelectionParams{});
+    EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 0, 0}));
+    EXPECT_EQ(s.occluded_by[1], std::vector<int>{0});
+    EXPECT_EQ(s.occluded_by[2], (std::vector<int>{0, 1}));
+    EXPECT_EQ(s.occlusions.size(), 3u);
+    SelectionParams off;
+    off.enabled = false;
+    EXPECT_EQ(selectClusters(map, {a, b, c}, off).selected, (std::vector<uint8_t>{1, 1, 1}));
+}
+
+}  // namespace
+}  // namespace pickcell
