@@ -17,3 +17,10 @@ add_library(pickcell_server server/protocol.cpp server/cell_server.cpp server/cy
 target_link_libraries(pickcell_server PUBLIC pickcell_core Eigen3::Eigen Threads::Threads
     PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_link_libraries(pickcell PRIVATE pickcell_server)
+
+# The pick cycle shared by cycle, serve, replay, demo and eval.
+add_library(pickcell_cell cell/pick_cycle.cpp cell/overlay.cpp)
+target_link_libraries(pickcell_cell PUBLIC pickcell_config pickcell_server pickcell_matching
+    pickcell_segmentation pickcell_templates pickcell_core
+    PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(pickcell PRIVATE pickcell_cell)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -138,16 +139,13 @@ std::string sidecarText(const Recording& rec) {
 }  // namespace
 
 std::string rawChecksum(const std::vector<uint16_t>& raw) {
-    uint64_t h = 14695981039346656037ull;
-    for (uint16_t v : raw) {
-        for (int b = 0; b < 2; ++b) {
-            h ^= static_cast<uint8_t>(v >> (8 * b));
-            h *= 1099511628211ull;
-        }
+    // Little-endian bytes whatever the host, so the checksum is portable.
+    std::string bytes(raw.size() * 2, '\0');
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+        bytes[2 * i] = static_cast<char>(raw[i] & 0xFF);
+        bytes[2 * i + 1] = static_cast<char>(raw[i] >> 8);
     }
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return buf;
+    return fnv1a64Hex(bytes.data(), bytes.size());
 }
 
 RangeMap toRangeMap(const Recording& rec) {

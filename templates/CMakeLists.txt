@@ -1,2 +1,2 @@
-add_library(pickcell_templates template.cpp)
-target_link_libraries(pickcell_templates PUBLIC pickcell_core Eigen3::Eigen)
+add_library(pickcell_templates template.cpp template_db.cpp)
+target_link_libraries(pickcell_templates PUBLIC pickcell_core Eigen3::Eigen PRIVATE yaml-cpp)

@@ -1,0 +1,217 @@
+#include "app/cell/pick_cycle.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/cell/overlay.h"
+#include "app/server/protocol.h"
+#include "core/atomic_file.h"
+#include "core/cloud_io.h"
+#include "core/error.h"
+#include "matching/pose.h"
+
+namespace fs = std::filesystem;
+
+namespace pickcell {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+double round4(double v) { return std::round(v * 1e4) / 1e4; }
+
+nlohmann::json poseJson(const Eigen::Isometry3d& T) {
+    const Eigen::Vector3d rpy = rollPitchYaw(T.rotation());
+    nlohmann::json m = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) m.push_back(round4(T.matrix()(r, c)));
+    }
+    return {{"x", round4(T.translation().x())},   {"y", round4(T.translation().y())},
+            {"z", round4(T.translation().z())},   {"roll_deg", round4(rpy[0] * kRadToDeg)},
+            {"pitch_deg", round4(rpy[1] * kRadToDeg)}, {"yaw_deg", round4(rpy[2] * kRadToDeg)},
+            {"matrix", m}};
+}
+
+}  // namespace
+
+SegmentationParams segmentationParams(const CellConfig& config) {
+    SegmentationParams p;
+    p.plate = config.plate;
+    p.filter = config.filter;
+    p.clustering = config.clustering;
+    p.selection = config.selection;
+    p.restoration = config.restoration;
+    return p;
+}
+
+CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,
+                          const std::string& source) {
+    CycleOutcome out;
+    out.report.source = source;
+    out.report.calibration = models.calibration;
+    if (map.empty()) {
+        out.message = out.report.error = "empty range map";
+        return out;
+    }
+    out.segmentation = segment(map, models.plate, segmentationParams(config));
+    out.report.stage_ms["plate"] = out.segmentation.ms.plate;
+    out.report.stage_ms["filter"] = out.segmentation.ms.filter;
+    out.report.stage_ms["clustering"] = out.segmentation.ms.clustering;
+    out.report.stage_ms["selection"] = out.segmentation.ms.selection;
+    out.report.stage_ms["restoration"] = out.segmentation.ms.restoration;
+    if (!out.segmentation.ok) {
+        out.message = out.report.error = "segmentation failed: " + out.segmentation.message;
+        return out;
+    }
+    // Only selected clusters are matched: an occluded part is never a pick.
+    std::vector<CellIndices> selected;
+    for (const SegmentedCluster& c : out.segmentation.clusters) {
+        if (c.selected) selected.push_back(c.cells);
+    }
+    if (models.templates.empty()) {
+        out.message = out.report.error = "no templates: the cell cannot identify any part";
+        return out;
+    }
+    out.matching = matchClusters(map, selected, models.templates, config.matching);
+    out.report.stage_ms["matching"] = out.matching.seconds * 1000.0;
+    if (!out.matching.ok) {
+        out.message = out.report.error = "matching failed: " + out.matching.message;
+        return out;
+    }
+    int id = 0;
+    for (const Pick& p : out.matching.picks) {
+        RobotPick rp;
+        rp.id = ++id;
+        rp.part = p.part;
+        rp.template_id = p.part + "#" + std::to_string(p.template_id);
+        rp.overlap_percent = p.overlap_percent;
+        rp.error_mm = p.error_mm;
+        rp.T_robot_part = models.T_robot_world * p.T_world_part;
+        for (const Eigen::Isometry3d& g : p.T_world_grasp) {
+            rp.T_robot_grasps.push_back(models.T_robot_world * g);
+        }
+        out.report.picks.push_back(rp);
+    }
+    out.report.ok = out.ok = true;
+    out.report.error.clear();
+    out.message = std::to_string(out.report.picks.size()) + " picks from " +
+                  std::to_string(selected.size()) + " selected of " +
+                  std::to_string(out.segmentation.clusters.size()) + " clusters";
+    return out;
+}
+
+void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
+                       const OutputParams& outputs, const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw FileError(dir, "cannot create the output folder: " + ec.message());
+    const SegmentationResult& seg = outcome.segmentation;
+
+    // Which selected cluster each match belongs to.
+    std::vector<int> selected_index;
+    for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
+        if (seg.clusters[k].selected) selected_index.push_back(static_cast<int>(k));
+    }
+
+    nlohmann::json clusters = nlohmann::json::array();
+    std::vector<OverlayCluster> overlay_clusters(seg.clusters.size());
+    for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
+        const SegmentedCluster& c = seg.clusters[k];
+        overlay_clusters[k].cells = c.cells;
+        overlay_clusters[k].state = c.selected ? OverlayCluster::State::kUnassigned
+                                               : OverlayCluster::State::kOccluded;
+        clusters.push_back({{"index", k},
+                            {"cells", c.cells.size()},
+                            {"selected", c.selected},
+                            {"occluded_by", c.occluded_by},
+                            {"mean_z_mm", round4(c.mean_z_mm)},
+                            {"box", {c.box.row_min, c.box.col_min, c.box.row_max, c.box.col_max}}});
+    }
+    for (std::size_t m = 0; m < outcome.matching.clusters.size(); ++m) {
+        const ClusterMatch& cm = outcome.matching.clusters[m];
+        const int k = selected_index[m];
+        clusters[k]["assigned"] = cm.assigned;
+        clusters[k]["reason"] = cm.reason;
+        if (cm.assigned) {
+            overlay_clusters[k].state = OverlayCluster::State::kPicked;
+            clusters[k]["part"] = cm.pick.part;
+            clusters[k]["overlap_percent"] = round4(cm.pick.overlap_percent);
+            clusters[k]["error_mm"] = round4(cm.pick.error_mm);
+            if (outputs.disparity_maps) {
+                const std::string png = "disparity-" + std::to_string(k) + ".png";
+                writeDisparityPng(cm.disparity, (fs::path(dir) / png).string());
+                clusters[k]["disparity_map"] = png;
+            }
+        }
+    }
+
+    nlohmann::json picks = nlohmann::json::array();
+    std::vector<OverlayPick> overlay_picks;
+    for (std::size_t i = 0; i < outcome.report.picks.size(); ++i) {
+        const RobotPick& rp = outcome.report.picks[i];
+        const Pick& p = outcome.matching.picks[i];
+        nlohmann::json grasps = nlohmann::json::array();
+        for (const Eigen::Isometry3d& g : rp.T_robot_grasps) grasps.push_back(poseJson(g));
+        picks.push_back({{"id", rp.id},
+                         {"part", rp.part},
+                         {"template", rp.template_id},
+                         {"cluster", selected_index[p.cluster]},
+                         {"overlap_percent", round4(rp.overlap_percent)},
+                         {"error_mm", round4(rp.error_mm)},
+                         {"d_xy_mm", round4(p.d_xy_mm)},
+                         {"T_world_part", poseJson(p.T_world_part)},
+                         {"T_robot_part", poseJson(rp.T_robot_part)},
+                         {"grasps_robot", grasps}});
+        overlay_picks.push_back({rp.id, p.T_world_part});
+    }
+    nlohmann::json result = {{"ok", outcome.ok},
+                             {"message", outcome.message},
+                             {"source", outcome.report.source},
+                             {"calibration", outcome.report.calibration},
+                             {"rotation_convention", "R = Rz(yaw) Ry(pitch) Rx(roll), degrees"},
+                             {"map", {{"rows", map.rows()}, {"cols", map.cols()}}},
+                             {"clusters", clusters},
+                             {"picks", picks},
+                             {"stage_ms", nlohmann::json(outcome.report.stage_ms)}};
+    // Timings differ run to run; everything else is deterministic.
+    writeFileAtomically((fs::path(dir) / "result.json").string(), result.dump(2) + "\n");
+
+    if (outputs.overlay_png) {
+        const cv::Mat img = renderOverlay(map, overlay_clusters, overlay_picks);
+        const std::string path = (fs::path(dir) / "overlay.png").string();
+        if (!cv::imwrite(path, img)) throw FileError(path, "cannot write the overlay image");
+    }
+    if (outputs.clusters_ply && !seg.clusters.empty()) {
+        std::vector<CellIndices> cells;
+        for (const SegmentedCluster& c : seg.clusters) cells.push_back(c.cells);
+        savePly(map, cells, (fs::path(dir) / "clusters.ply").string());
+    }
+}
+
+std::string pickTable(const CycleOutcome& outcome) {
+    std::string out;
+    char line[256];
+    std::snprintf(line, sizeof line, "%3s %-14s %-16s %6s %6s %9s %9s %9s %8s %7s %7s %7s %s\n",
+                  "id", "part", "template", "OF%", "EF mm", "T_x", "T_y", "T_z", "D_xy", "roll",
+                  "pitch", "yaw", "grasps");
+    out += line;
+    for (std::size_t i = 0; i < outcome.report.picks.size(); ++i) {
+        const RobotPick& rp = outcome.report.picks[i];
+        const Pick& p = outcome.matching.picks[i];
+        const Eigen::Vector3d t = rp.T_robot_part.translation();
+        const Eigen::Vector3d rpy = rollPitchYaw(rp.T_robot_part.rotation()) * kRadToDeg;
+        std::snprintf(line, sizeof line,
+                      "%3d %-14.14s %-16.16s %6.1f %6.3f %9.3f %9.3f %9.3f %8.3f %7.2f %7.2f "
+                      "%7.2f %zu\n",
+                      rp.id, rp.part.c_str(), rp.template_id.c_str(), rp.overlap_percent,
+                      rp.error_mm, t.x(), t.y(), t.z(), p.d_xy_mm, rpy[0], rpy[1], rpy[2],
+                      rp.T_robot_grasps.size());
+        out += line;
+    }
+    return out;
+}
+
+}  // namespace pickcell

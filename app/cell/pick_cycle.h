@@ -1,0 +1,48 @@
+#pragma once
+// One pick cycle on a range map (method.md §2-4): segment, match every
+// template to every selected cluster, rank, and express the picks in the
+// robot frame. Acquisition happens before (camera or replay); this is the
+// stateless part, shared by `cycle`, `serve`, `replay`, `demo` and `eval`.
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "app/cell_config.h"
+#include "app/server/cycle_report.h"
+#include "matching/match.h"
+#include "segmentation/segment.h"
+#include "templates/template.h"
+
+namespace pickcell {
+
+// What the cell knows before the first scan.
+struct CellModels {
+    PlateModel plate;
+    std::vector<Template> templates;
+    Eigen::Isometry3d T_robot_world = Eigen::Isometry3d::Identity();
+    std::string calibration = "uncalibrated (T_robot_world = identity)";
+};
+
+struct CycleOutcome {
+    bool ok = false;
+    std::string message = "runPickCycle was not called";
+    SegmentationResult segmentation;
+    MatchResult matching;
+    CycleReport report;  // picks in the robot frame, timings
+};
+
+SegmentationParams segmentationParams(const CellConfig& config);
+
+// Never invents a pose: a cluster that is occluded or unassigned gives no pick.
+CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,
+                          const std::string& source);
+
+// result.json, overlay.png, clusters.ply and disparity maps, as config.outputs
+// asks. Throws FileError naming the file that cannot be written.
+void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
+                       const OutputParams& outputs, const std::string& dir);
+
+// The pick table for the terminal.
+std::string pickTable(const CycleOutcome& outcome);
+
+}  // namespace pickcell

@@ -1,0 +1,1 @@
+pickcell_add_test(template_db_test.cpp pickcell_templates)
