@@ -1,0 +1,5 @@
+pickcell_add_test(render_test.cpp pickcell_sim)
+pickcell_add_test(truth_test.cpp pickcell_sim)
+pickcell_add_test(scene_test.cpp pickcell_sim)
+pickcell_add_test(parts_test.cpp pickcell_sim)
+pickcell_add_test(physics_test.cpp pickcell_sim)

@@ -1,0 +1,103 @@
+// Ground truth on hand-built stacked scenes: who lies over whom, visibility.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "sim_fixture.h"
+
+namespace pickcell::sim {
+namespace {
+
+using testing::pose;
+
+class Stacks : public ::testing::Test {
+  protected:
+    const PartLibrary library = PartLibrary::standard();
+    const SensorParams sensor = idealSensor(testing::smallSensor());
+};
+
+// 0: box on the plate (z 0..12); 1: disc on the box, overhanging its +x end
+// (z 12..17); 2: washer on the disc (z 17..19.5); 3: a pin far away.
+Scene stackedScene() {
+    Scene s = testing::emptyScene();
+    s.parts.push_back({"box", pose(40.1, 50.1, 6.0)});
+    s.parts.push_back({"disc", pose(58.1, 50.1, 14.5)});
+    s.parts.push_back({"washer", pose(60.1, 50.1, 18.25)});
+    s.parts.push_back({"pin", pose(25.1, 85.0, 5.0, 0.0, 90.0)});
+    s.parts.back().T_world_part.rotate(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+    return s;
+}
+
+TEST_F(Stacks, OverRelationsFollowTheStack) {
+    const RenderResult out = render(stackedScene(), library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const auto& p = out.truth.parts;
+    ASSERT_EQ(p.size(), 4u);
+    EXPECT_EQ(p[0].occluded_by,
+              std::vector<int>({1}));  // the washer sits inside the disc's outline
+    EXPECT_TRUE(p[0].occludes.empty());
+    EXPECT_EQ(p[1].occludes, std::vector<int>({0}));
+    EXPECT_EQ(p[1].occluded_by, std::vector<int>({2}));
+    EXPECT_EQ(p[2].occludes, std::vector<int>({1}));
+    EXPECT_TRUE(p[2].occluded_by.empty());
+    EXPECT_TRUE(p[3].occludes.empty() && p[3].occluded_by.empty());
+    EXPECT_FALSE(p[0].pickable);
+    EXPECT_FALSE(p[1].pickable);
+    EXPECT_TRUE(p[2].pickable);
+    EXPECT_TRUE(p[3].pickable);
+    // The washer and the lone pin are seen exactly as they would be alone; the
+    // box loses the part under the disc.
+    EXPECT_DOUBLE_EQ(p[2].visible_fraction, 1.0);
+    EXPECT_DOUBLE_EQ(p[3].visible_fraction, 1.0);
+    EXPECT_LT(p[0].visible_fraction, 0.9);
+    EXPECT_GT(p[0].visible_fraction, 0.3);
+    EXPECT_LT(p[1].visible_fraction, 1.0);
+}
+
+TEST_F(Stacks, LabelMapNamesTheSurfaceOfEveryCell) {
+    const RenderResult out = render(stackedScene(), library, sensor, 1);
+    ASSERT_TRUE(out.ok);
+    const Recording& rec = out.recording;
+    auto cell = [&](double x, double y) {
+        int r = 0;
+        while (r + 1 < rec.rows && rec.row_info[r].y_mm < y) ++r;
+        return out.truth.label(r, static_cast<int>(std::lround(x / 0.2)));
+    };
+    EXPECT_EQ(cell(25.1, 50.0), 0);  // box top, left of the disc
+    EXPECT_EQ(cell(44.6, 50.1), 1);  // disc rim, outside the washer
+    EXPECT_EQ(cell(60.1, 59.0), 2);  // washer ring
+    EXPECT_EQ(cell(60.1, 50.1), 1);  // through the washer's hole onto the disc
+    EXPECT_EQ(cell(90.0, 90.0), kLabelPlate);
+    int valid_with_missing_label = 0;
+    for (int r = 0; r < rec.rows; ++r) {
+        for (int c = 0; c < rec.cols; ++c) {
+            const bool valid = rec.raw[static_cast<std::size_t>(r) * rec.cols + c] != 0;
+            valid_with_missing_label += valid == (out.truth.label(r, c) == kLabelMissing);
+        }
+    }
+    EXPECT_EQ(valid_with_missing_label, 0);  // missing label <=> no data
+}
+
+TEST_F(Stacks, TruthRoundTripsThroughItsFiles) {
+    const RenderResult out = render(stackedScene(), library, sensor, 9);
+    ASSERT_TRUE(out.ok);
+    const std::string dir = ::testing::TempDir() + "/truth_rt";
+    saveTruth(out.truth, dir);
+    const GroundTruth back = loadTruth(dir);
+    EXPECT_EQ(back.labels, out.truth.labels);
+    EXPECT_EQ(back.seed, 9u);
+    ASSERT_EQ(back.parts.size(), out.truth.parts.size());
+    for (std::size_t i = 0; i < back.parts.size(); ++i) {
+        EXPECT_EQ(back.parts[i].name, out.truth.parts[i].name);
+        EXPECT_TRUE(back.parts[i].T_world_part.isApprox(out.truth.parts[i].T_world_part, 1e-15));
+        EXPECT_EQ(back.parts[i].occluded_by, out.truth.parts[i].occluded_by);
+        EXPECT_EQ(back.parts[i].pickable, out.truth.parts[i].pickable);
+        EXPECT_EQ(back.parts[i].visible_fraction, out.truth.parts[i].visible_fraction);
+    }
+    std::filesystem::remove(dir + "/labels.png");
+    EXPECT_THROW(loadTruth(dir), FileError);
+}
+
+}  // namespace
+}  // namespace pickcell::sim
