@@ -24,8 +24,8 @@ double quickScore(const std::vector<Eigen::Vector3d>& a, const ClusterView& v,
         const Eigen::Vector3d p = R * x + pose.t;
         const Eigen::Vector2d uv = v.projection.project(p);
         if (!uv.allFinite()) continue;
-        const int w = v.windowIndex(static_cast<int>(std::lround(uv.y())),
-                                    static_cast<int>(std::lround(uv.x())));
+        const int w = v.windowIndex(static_cast<int>(std::floor(uv.y() + 0.5)),
+                                    static_cast<int>(std::floor(uv.x() + 0.5)));
         if (w < 0 || !v.valid(w)) continue;
         sum += 1.0 / (1.0 + std::pow((p.z() - v.points[w].z()) / sigma, 2));
     }
@@ -40,6 +40,22 @@ std::pair<double, double> majorAxisXY(const Eigen::Matrix3d& cov) {
     const Eigen::Vector2d major = eig.eigenvectors().col(1);
     return {std::atan2(major.y(), major.x()),
             eig.eigenvalues()(1) / std::max(eig.eigenvalues()(0), 1e-12)};
+}
+
+// Valid cells of an organised template with a missing 4-neighbour, shuffled.
+std::vector<uint32_t> boundaryCells(const RangeMap& map, std::mt19937& rng) {
+    std::vector<uint32_t> out;
+    for (int r = 0; r < map.rows(); ++r) {
+        for (int c = 0; c < map.cols(); ++c) {
+            if (!map.at(r, c).valid()) continue;
+            const bool edge = r == 0 || c == 0 || r + 1 == map.rows() || c + 1 == map.cols() ||
+                              !map.at(r - 1, c).valid() || !map.at(r + 1, c).valid() ||
+                              !map.at(r, c - 1).valid() || !map.at(r, c + 1).valid();
+            if (edge) out.push_back(static_cast<uint32_t>(map.index(r, c)));
+        }
+    }
+    std::shuffle(out.begin(), out.end(), rng);
+    return out;
 }
 
 struct Hypothesis {
@@ -60,6 +76,7 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     PreparedTemplate p;
     p.points = templatePoints(t);
     p.symmetry = t.symmetry;
+    p.min_overlap_percent = t.min_overlap_percent.value_or(params.min_overlap_percent);
     if (p.points.empty()) return p;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
@@ -80,7 +97,18 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     };
     take(params.coarse_points, p.coarse);
     take(params.coarse_icp_points, p.coarse_icp);
-    take(params.fine_points, p.fine);
+    // The fine set: half footprint-boundary cells, half uniform. On flat tops
+    // (normals all along z) only the boundary constrains x, y and yaw, through
+    // the point-to-point pull of (1); a uniform sample would hold ~5 % boundary
+    // points, so the boundary is oversampled (normal-space sampling in spirit,
+    // Rusinkiewicz & Levoy 2001: balance the constraints, not the area).
+    const std::vector<uint32_t> edge = boundaryCells(t.map, rng);
+    const std::size_t n_edge = std::min<std::size_t>(edge.size(), params.fine_points / 2);
+    for (std::size_t i = 0; i < n_edge; ++i) {
+        const Point3f& q = t.map[edge[i]];
+        p.fine.push_back(Eigen::Vector3d(q.x, q.y, q.z) - p.centroid);
+    }
+    take(params.fine_points - static_cast<int>(n_edge), p.fine);
     return p;
 }
 
@@ -153,7 +181,7 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
         return out;
     }
     IcpOptions coarse_opt;
-    coarse_opt.max_iterations = 10;
+    coarse_opt.max_iterations = params.coarse_icp_iterations;
     coarse_opt.gate_start_mm = params.icp_distance_start_mm;
     coarse_opt.gate_end_mm = std::min(params.icp_distance_end_mm, params.icp_distance_start_mm);
     coarse_opt.gate_shrink = params.icp_distance_shrink;
@@ -169,12 +197,23 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
         out.message = "no coarse hypothesis could be refined";
         return out;
     }
+    const Eigen::Isometry3d T_coarse = toWorldPart(best.pose, t.centroid);
+    const DisparityMap coarse_dm = computeDisparity(t.points, T_coarse, cluster);
+    if (coarse_dm.overlap_percent < t.min_overlap_percent - params.coarse_reject_margin_percent) {
+        out.usable = coarse_dm.ok;
+        out.icp_rms_mm = best.rms_mm;
+        out.disparity = coarse_dm;
+        out.T_world_part = canonicalPose(T_coarse, t.symmetry);
+        out.message = "rejected after the coarse stage (OF far below the threshold)";
+        return out;
+    }
     IcpOptions fine_opt = coarse_opt;
     fine_opt.max_iterations = params.icp_max_iterations;
     fine_opt.gate_start_mm =
         std::clamp(2.0 * best.gate_mm, fine_opt.gate_end_mm, coarse_opt.gate_start_mm);
     fine_opt.translation_tol_mm = params.icp_translation_tol_mm;
     fine_opt.rotation_tol_rad = params.icp_rotation_tol_deg * M_PI / 180.0;
+    if (t.symmetry.kind == Symmetry::Kind::kContinuous) fine_opt.free_axis = t.symmetry.axis;
     const IcpSummary fine = alignIcp(t.fine, cluster, best.pose, fine_opt);
     out.iterations = fine.iterations;
     out.converged = fine.converged;

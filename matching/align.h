@@ -24,6 +24,7 @@ struct PreparedTemplate {
     // a uniform sample of a uniformly sampled surface, the same every run.
     std::vector<Eigen::Vector3d> coarse, coarse_icp, fine;
     Symmetry symmetry;
+    double min_overlap_percent = 70.0;  // the template's OF threshold
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 

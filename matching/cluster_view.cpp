@@ -115,8 +115,9 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     v.covariance = sq / n - v.centroid * v.centroid.transpose();
     v.top_z = top;
     const double depth = v.projection.pinhole ? v.centroid.z() : 1.0;
-    v.projection.cell_mm =
-        0.5 * depth * (1.0 / std::abs(v.projection.ax) + 1.0 / std::abs(v.projection.ay));
+    v.projection.dx_mm = depth / std::abs(v.projection.ax);
+    v.projection.dy_mm = depth / std::abs(v.projection.ay);
+    v.projection.cell_mm = 0.5 * (v.projection.dx_mm + v.projection.dy_mm);
 
     const int margin = static_cast<int>(std::ceil(params.crop_margin_mm / v.projection.cell_mm));
     v.row0 = std::max(0, box.row_min - margin);

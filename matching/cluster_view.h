@@ -18,8 +18,9 @@ namespace pickcell {
 struct GridProjection {
     bool pinhole = false;
     double ax = 0.0, bx = 0.0, ay = 0.0, by = 0.0;
-    double rms_cells = 0.0;  // fit residual over the cluster's cells
-    double cell_mm = 0.0;    // mean cell size at the cluster, mm
+    double rms_cells = 0.0;           // fit residual over the cluster's cells
+    double cell_mm = 0.0;             // mean cell size at the cluster, mm
+    double dx_mm = 0.0, dy_mm = 0.0;  // cell size along x and y at the cluster, mm
 
     Eigen::Vector2d project(const Eigen::Vector3d& p) const {
         const double u = pinhole ? p.x() / p.z() : p.x();

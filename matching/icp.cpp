@@ -10,18 +10,59 @@ namespace {
 // 3 x 3 window around the projection, and its normal (projective association,
 // no search structure over the scene). Off the footprint: the nearest
 // footprint cell, along the line to it.
-bool partner(const ClusterView& v, const Eigen::Vector3d& p, Correspondence& c, bool& on_surface) {
+// A step: the surface under p' is far from it in height (e.g. a template point
+// of an upper level over the lower level). Its partner is the closest cell in a
+// +-kStepWindow window, if closer than the surface below: the pull across the
+// unseen step wall that constrains x, y and yaw of flat, stepped parts.
+constexpr int kStepWindow = 3;
+
+// Half extent of a grid cell along the unit direction u (support function of
+// the dx x dy rectangle).
+double halfExtent(const ClusterView& v, const Eigen::Vector3d& u) {
+    return 0.5 * (std::abs(u.x()) * v.projection.dx_mm + std::abs(u.y()) * v.projection.dy_mm);
+}
+
+bool acrossStep(const ClusterView& v, const Eigen::Vector3d& p, int rc, int cc, double e,
+                Correspondence& c) {
+    double best = e * e;
+    int best_i = -1;
+    for (int r = std::max(0, rc - kStepWindow); r <= std::min(v.rows - 1, rc + kStepWindow); ++r) {
+        for (int k = std::max(0, cc - kStepWindow); k <= std::min(v.cols - 1, cc + kStepWindow);
+             ++k) {
+            const int i = r * v.cols + k;
+            if (!v.valid(i)) continue;
+            const double d = (v.points[i].cast<double>() - p).squaredNorm();
+            if (d < best) best = d, best_i = i;
+        }
+    }
+    if (best_i < 0) return false;
+    const Eigen::Vector3d centre = v.points[best_i].cast<double>();
+    const double n = std::sqrt(best);
+    if (n < 1e-9) return false;
+    c.u = (p - centre) / n;
+    c.b =
+        centre + std::min(halfExtent(v, c.u), n) * c.u;  // the cell's border, as off the footprint
+    return true;
+}
+
+bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, Correspondence& c,
+             bool& on_surface) {
     const Eigen::Vector2d uv = v.projection.project(p);
     if (!uv.allFinite()) return false;
-    const int col = static_cast<int>(std::lround(uv.x())) - v.col0;
-    const int row = static_cast<int>(std::lround(uv.y())) - v.row0;
+    // floor(x + 0.5): std::lround is a library call and showed in the profile.
+    const int col = static_cast<int>(std::floor(uv.x() + 0.5)) - v.col0;
+    const int row = static_cast<int>(std::floor(uv.y() + 0.5)) - v.row0;
     const int rc = std::clamp(row, 0, v.rows - 1), cc = std::clamp(col, 0, v.cols - 1);
     const int centre = rc * v.cols + cc;
     if (rc == row && cc == col && v.valid(centre)) {
+        // The projected cell itself (projective association): a search for the
+        // closest cell of the 3 x 3 window would let a point slide one cell over
+        // a step without any pull, a dead zone of one cell at every step.
         double best = std::numeric_limits<double>::infinity();
-        int best_i = -1;
-        for (int r = std::max(0, rc - 1); r <= std::min(v.rows - 1, rc + 1); ++r) {
-            for (int k = std::max(0, cc - 1); k <= std::min(v.cols - 1, cc + 1); ++k) {
+        int best_i = std::isnan(v.normals[centre].x()) ? -1 : centre;
+        const int w = best_i < 0 ? 1 : 0;  // the window only if the cell has no normal
+        for (int r = std::max(0, rc - w); r <= std::min(v.rows - 1, rc + w); ++r) {
+            for (int k = std::max(0, cc - w); k <= std::min(v.cols - 1, cc + w); ++k) {
                 const int i = r * v.cols + k;
                 if (!v.valid(i) || std::isnan(v.normals[i].x())) continue;
                 const double d = (v.points[i].cast<double>() - p).squaredNorm();
@@ -31,17 +72,28 @@ bool partner(const ClusterView& v, const Eigen::Vector3d& p, Correspondence& c, 
         if (best_i >= 0) {
             c.b = v.points[best_i].cast<double>();
             c.u = v.normals[best_i].cast<double>();
+            const double e = c.u.dot(p - c.b);
+            if (std::abs(e) > gate && acrossStep(v, p, rc, cc, e, c)) {
+                on_surface = false;
+                return true;
+            }
             on_surface = true;
             return true;
         }
     }
+    // Off the footprint. The surface ends half a cell beyond the last cell
+    // centre, so the partner is that cell's border along u, not its centre:
+    // b = centre + h(u) u with h(u) = (|u_x| dx + |u_y| dy) / 2 the half extent
+    // of the cell along u. The residual then grows from 0 where the point
+    // leaves the footprint, so the pull has no jump and the ICP can settle.
     const int j = v.nearest[centre];
     if (j < 0) return false;
-    c.b = v.points[j].cast<double>();
-    const Eigen::Vector3d d = p - c.b;
+    const Eigen::Vector3d centre_point = v.points[j].cast<double>();
+    const Eigen::Vector3d d = p - centre_point;
     const double n = d.norm();
     if (n < 1e-9) return false;
     c.u = d / n;
+    c.b = centre_point + std::min(halfExtent(v, c.u), n) * c.u;
     on_surface = false;
     return true;
 }
@@ -73,11 +125,11 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
         c.s = 0.0;
         const Eigen::Vector3d p = R * a[i] + pose.t;
         bool on_surface = false;
-        if (!partner(cluster, p, c, on_surface)) continue;
+        if (!partner(cluster, p, gate_mm, c, on_surface)) continue;
         const double e = c.u.dot(p - c.b);
-        if (on_surface) sum += 1.0 / (1.0 + std::pow(e / score_scale_mm, 2));
+        if (on_surface) sum += 1.0 / (1.0 + (e * e) / (score_scale_mm * score_scale_mm));
         if (std::abs(e) > gate_mm) continue;
-        c.s = 1.0 / std::sqrt(1.0 + std::pow(e / scale, 2));  // sqrt of the Cauchy weight
+        c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));  // sqrt of the Cauchy weight
         ++accepted;
     }
     if (score) *score = a.empty() ? 0.0 : sum / a.size();
@@ -131,7 +183,13 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
         }
         const Eigen::Quaterniond q_after(x_q[3], x_q[0], x_q[1], x_q[2]);
         const double dt = (Eigen::Vector3d(x_t[0], x_t[1], x_t[2]) - before.t).norm();
-        const double dr = q_after.angularDistance(before.q);
+        Eigen::AngleAxisd step(q_after * before.q.conjugate());
+        Eigen::Vector3d omega = step.angle() * step.axis();
+        if (options.free_axis.squaredNorm() > 0) {
+            const Eigen::Vector3d axis = (q_after * options.free_axis).normalized();
+            omega -= omega.dot(axis) * axis;
+        }
+        const double dr = omega.norm();
         if (gate <= options.gate_end_mm && dt < options.translation_tol_mm &&
             dr < options.rotation_tol_rad) {
             out.converged = true;

@@ -23,10 +23,13 @@ struct IcpOptions {
     double gate_start_mm = 4.0;        // correspondence gate of round 0, mm
     double gate_end_mm = 0.5;          // floor of the gate, mm
     double gate_shrink = 0.7;          // gate_k = max(end, start * shrink^k)
-    double translation_tol_mm = 1e-4;  // convergence: update below both tolerances ...
-    double rotation_tol_rad = 2e-6;    // ... once the gate has reached its floor
-    int solver_iterations = 2;         // Levenberg-Marquardt steps per round
-    int min_correspondences = 16;      // fewer accepted pairs: the alignment failed
+    double translation_tol_mm = 1e-3;  // convergence: update below both tolerances ...
+    double rotation_tol_rad = 1.7e-5;  // ... once the gate has reached its floor
+    int solver_iterations = 1;     // LM steps per round: one Gauss-Newton-like step per association
+    int min_correspondences = 16;  // fewer accepted pairs: the alignment failed
+    // Continuous symmetry axis (template frame), or zero: the rotation about it
+    // is unobservable, so it is left out of the convergence test.
+    Eigen::Vector3d free_axis = Eigen::Vector3d::Zero();
 
     bool IsValid(std::string* error) const;
 };

@@ -15,19 +15,24 @@ struct MatchingParams {
     // yaw_sweep: parts resting on the plate, template taught on the same face:
     // rotation about z only. principal_axes: general 3D clouds (any rotation).
     std::string coarse_method = "yaw_sweep";
-    double yaw_step_deg = 15.0;   // spacing of the yaw hypotheses, deg
-    int coarse_candidates = 3;    // hypotheses refined by a short ICP
-    int coarse_points = 256;      // template points scoring each hypothesis
-    int coarse_icp_points = 400;  // template points of the short ICP per candidate
+    double yaw_step_deg = 15.0;     // spacing of the yaw hypotheses, deg
+    int coarse_candidates = 3;      // hypotheses refined by a short ICP
+    int coarse_points = 256;        // template points scoring each hypothesis
+    int coarse_icp_points = 300;    // template points of the short ICP per candidate
+    int coarse_icp_iterations = 6;  // rounds of the short ICP (gate 4 -> 0.5 mm at 0.7/round)
+    // Pairs whose OF after the coarse stage is this far below the threshold
+    // skip the fine ICP (they report the coarse OF/EF): most pairs of a
+    // cluster are wrong templates, and the fine ICP cannot add 15 points of OF.
+    double coarse_reject_margin_percent = 15.0;
 
     // --- fine alignment (point-to-plane ICP, Ceres) ---
     int fine_points = 1500;                // template points used by the fine ICP
-    int icp_max_iterations = 40;           // association + solve rounds
+    int icp_max_iterations = 20;           // association + solve rounds
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
     double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
     double icp_distance_shrink = 0.7;      // gate factor per round
-    double icp_translation_tol_mm = 1e-4;  // converged when the update is below both, mm
-    double icp_rotation_tol_deg = 1e-4;    // deg
+    double icp_translation_tol_mm = 1e-3;  // converged when the update is below both, mm
+    double icp_rotation_tol_deg = 1e-3;    // deg
     int normal_span_cells = 2;             // cluster normals from neighbours this many cells away
     double crop_margin_mm = 5.0;           // cluster window margin around its cells, mm
 
@@ -50,6 +55,11 @@ struct MatchingParams {
                  100000, "points");
         v.number("coarse_icp_points", coarse_icp_points,
                  "template points of the short ICP per candidate", 16, 100000, "points");
+        v.number("coarse_icp_iterations", coarse_icp_iterations, "rounds of the short ICP", 1, 100,
+                 "");
+        v.number("coarse_reject_margin_percent", coarse_reject_margin_percent,
+                 "skip the fine ICP if the coarse OF is this far below the threshold", 0.0, 100.0,
+                 "%");
         v.number("fine_points", fine_points, "template points used by the fine ICP", 16, 1000000,
                  "points");
         v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,

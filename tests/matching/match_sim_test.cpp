@@ -94,8 +94,10 @@ TEST_F(MatchSimTest, IdentifiesPartsAndPosesFromAnyYaw) {
             const Template& t = templates[m.pick.template_index];
             EXPECT_EQ(t.part, truth.name) << "seed " << seed << " cluster " << c;
             const PoseError e = poseError(m.pick.T_world_part, placed[c].T_world_part, t.symmetry);
-            std::printf("%-9s OF %5.1f%% EF %.3f mm  err %.4f mm %.4f deg\n", truth.name.c_str(),
-                        m.pick.overlap_percent, m.pick.error_mm, e.mm, e.deg);
+            const TemplateScore& ts = m.scores[m.pick.template_index];
+            std::printf("%-9s OF %5.1f%% EF %.3f mm  err %.4f mm %.4f deg  %d rounds %s\n",
+                        truth.name.c_str(), m.pick.overlap_percent, m.pick.error_mm, e.mm, e.deg,
+                        ts.iterations, ts.message.c_str());
             if (t.symmetry.kind == Symmetry::Kind::kNone) {
                 mm.push_back(e.mm), deg.push_back(e.deg);
                 EXPECT_LE(e.mm, 0.3);

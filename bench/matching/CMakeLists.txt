@@ -1,0 +1,9 @@
+# Matching benchmark: one alignment against PCL's ICP with normals, and the
+# paper's 13 clusters x 8 templates. Uses the test-only part renderer.
+find_package(PCL 1.13 REQUIRED COMPONENTS registration)
+add_executable(bench_matching bench_matching.cpp)
+target_include_directories(bench_matching PRIVATE ${PROJECT_SOURCE_DIR}/tests/matching)
+target_link_libraries(bench_matching PRIVATE pickcell_matching pickcell_pcl ${PCL_REGISTRATION_LIBRARIES})
+# GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads when PCL's
+# registration templates (Umeyama, point-to-plane LLS) are inlined here.
+target_compile_options(bench_matching PRIVATE -Wno-array-bounds)
