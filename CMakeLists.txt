@@ -46,6 +46,7 @@ configure_file(core/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h 
 add_subdirectory(core)
 add_subdirectory(calibration)
 add_subdirectory(sim)
+add_subdirectory(simcam)
 add_subdirectory(acquisition)
 add_subdirectory(segmentation)
 add_subdirectory(templates)

@@ -1,3 +1,4 @@
-# pickcell_acquisition: header-only until its module issue lands.
-add_library(pickcell_acquisition INTERFACE)
-target_link_libraries(pickcell_acquisition INTERFACE pickcell_core)
+# pickcell_acquisition: GigE Vision profile camera -> calibrated recordings (Aravis).
+add_library(pickcell_acquisition block_info.cpp profile_camera.cpp camera_reaper.cpp)
+target_link_libraries(pickcell_acquisition PUBLIC pickcell_calibration pickcell_core
+    PRIVATE PkgConfig::ARAVIS Threads::Threads)

@@ -1,3 +1,3 @@
-# pickcell_calibration: header-only until its module issue lands.
-add_library(pickcell_calibration INTERFACE)
-target_link_libraries(pickcell_calibration INTERFACE pickcell_core)
+# pickcell_calibration: sensor -> world maths (Scan3d linear axes, stage model for y).
+add_library(pickcell_calibration sensor_to_world.cpp stage_model.cpp)
+target_link_libraries(pickcell_calibration PUBLIC pickcell_core)

@@ -13,7 +13,7 @@ function(pickcell_add_test file)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(module core calibration sim acquisition segmentation templates matching app)
+foreach(module core calibration sim simcam acquisition segmentation templates matching app)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
         add_subdirectory(${module})
     endif()
