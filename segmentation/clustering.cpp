@@ -18,12 +18,10 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
     std::vector<int> rc(cols), rr(rows);
     for (int c = 0; c < cols; ++c) rc[c] = bounds.x.radiusFor(c, d / params.scale_x);
     for (int r = 0; r < rows; ++r) rr[r] = bounds.y.radiusFor(r, d / params.scale_y);
-    std::vector<Point3f> pts(map.size());  // members only, NaN elsewhere
-    for (CellIndex i : cells) pts[i] = map[i];
 
     UnionFind uf(map.size());
     auto close = [&](CellIndex a, CellIndex b) {
-        return clusterDistance2(pts[a], pts[b], params) < d2;  // false for NaN
+        return member[b] && clusterDistance2(map[a], map[b], params) < d2;
     };
     // Pass 1: the four forward 8-neighbours, which join almost every surface.
     for (CellIndex a : cells) {
@@ -39,8 +37,19 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
     // Pass 2: the forward half of each window. A pair already in one set (by the
     // snapshot of pass 1, which only ever merges further) needs no distance test.
     // Pairs (a, b) with b before a are tested from b, whose window holds a.
+    // skip[b] is the first cell after b in its row with another label (or the row
+    // end), so a window row inside one surface costs one step, not its width.
     std::vector<int32_t> label(map.size(), -1);
     for (CellIndex a : cells) label[a] = uf.find(a);
+    std::vector<int32_t> skip(map.size());
+    for (int r = 0; r < rows; ++r) {
+        const CellIndex base = r * cols;
+        skip[base + cols - 1] = base + cols;
+        for (int c = cols - 2; c >= 0; --c) {
+            const CellIndex b = base + c;
+            skip[b] = label[b] == label[b + 1] ? skip[b + 1] : b + 1;
+        }
+    }
     for (CellIndex a : cells) {
         const int r = map.rowOf(a), c = map.colOf(a);
         const int32_t la = label[a];
@@ -49,10 +58,14 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
         const int r1 = std::min(rows - 1, r + wr);
         for (int r2 = r; r2 <= r1; ++r2) {
             const CellIndex base = r2 * cols;
-            for (int c2 = (r2 == r ? c + 1 : c0); c2 <= c1; ++c2) {
-                const CellIndex b = base + c2;
-                if (label[b] == la || label[b] < 0) continue;
+            const CellIndex end = base + c1;
+            for (CellIndex b = base + (r2 == r ? c + 1 : c0); b <= end;) {
+                if (label[b] == la || label[b] < 0) {
+                    b = skip[b];
+                    continue;
+                }
                 if (close(a, b)) uf.unite(a, b);
+                ++b;
             }
         }
     }
@@ -63,20 +76,26 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
 Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
                              const ClusteringParams& params) {
     Clustering out;
-    const std::vector<int32_t> label = componentLabels(map, cells, params);
+    std::vector<int32_t> label = componentLabels(map, cells, params);
     // Roots are each component's smallest cell, so visiting cells in row-major
-    // order meets the components in the order of their first cell.
-    std::vector<CellIndex> sorted = cells;
-    std::sort(sorted.begin(), sorted.end());
-    std::vector<int32_t> slot(map.size(), -1);  // root -> component number
+    // order meets every root before the rest of its component; the root's label
+    // slot then stores the component number, encoded as -(number + 2).
+    CellIndices sorted;
+    const CellIndices* order = &cells;
+    if (!std::is_sorted(cells.begin(), cells.end())) {
+        sorted = cells;
+        std::sort(sorted.begin(), sorted.end());
+        order = &sorted;
+    }
     std::vector<CellIndices> components;
-    for (CellIndex a : sorted) {
-        int32_t& s = slot[label[a]];
-        if (s < 0) {
-            s = static_cast<int32_t>(components.size());
-            components.emplace_back();
+    for (CellIndex a : *order) {
+        const int32_t root = label[a];
+        if (root == a) {
+            label[a] = -static_cast<int32_t>(components.size()) - 2;
+            components.push_back({a});
+        } else {
+            components[-label[root] - 2].push_back(a);
         }
-        components[s].push_back(a);
     }
     for (CellIndices& comp : components) {
         if (static_cast<int>(comp.size()) < params.min_points) {

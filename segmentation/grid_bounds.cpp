@@ -8,12 +8,6 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Distance from v to the interval [lo, hi]; +inf for an empty interval.
-float toInterval(float v, float lo, float hi) {
-    if (lo > hi) return kInf;
-    return std::max({0.0f, lo - v, v - hi});
-}
-
 // Distance between [a_lo, a_hi] and [b_lo, b_hi]; +inf if either is empty.
 float betweenIntervals(float a_lo, float a_hi, float b_lo, float b_hi) {
     if (a_lo > a_hi || b_lo > b_hi) return kInf;
@@ -37,17 +31,6 @@ AxisBound::AxisBound(std::vector<float> lo, std::vector<float> hi)
         suf_lo_[i] = std::min(lo_[i], i + 1 < n ? suf_lo_[i + 1] : kInf);
         suf_hi_[i] = std::max(hi_[i], i + 1 < n ? suf_hi_[i + 1] : -kInf);
     }
-}
-
-float AxisBound::outside(int i, float v, int radius) const {
-    float d = kInf;
-    if (i + radius + 1 < size()) {
-        d = std::min(d, toInterval(v, suf_lo_[i + radius + 1], suf_hi_[i + radius + 1]));
-    }
-    if (i - radius - 1 >= 0) {
-        d = std::min(d, toInterval(v, pre_lo_[i - radius - 1], pre_hi_[i - radius - 1]));
-    }
-    return d;
 }
 
 float AxisBound::outsideLine(int i, int radius) const {

@@ -9,6 +9,8 @@
 // so |x' - x| >= dist(x, U); the same holds to the left with a prefix range,
 // and along y per row. A cell outside the window (|c'-c| > Rc or |r'-r| > Rr)
 // is then at least min(bx(c, Rc), by(r, Rr)) away, whatever the z.
+#include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -26,13 +28,24 @@ class AxisBound {
     int size() const { return static_cast<int>(lo_.size()); }
     // Smallest |v' - v| over the set's cells in lines i' with |i' - i| > radius;
     // +inf if there are none.
-    float outside(int i, float v, int radius) const;
+    float outside(int i, float v, int radius) const {
+        float d = std::numeric_limits<float>::infinity();
+        const int hi = i + radius + 1, lo = i - radius - 1;
+        if (hi < size()) d = std::min(d, toInterval(v, suf_lo_[hi], suf_hi_[hi]));
+        if (lo >= 0) d = std::min(d, toInterval(v, pre_lo_[lo], pre_hi_[lo]));
+        return d;
+    }
     // Same, for every v in the line's own range [lo_i, hi_i] (a per-line bound).
     float outsideLine(int i, int radius) const;
     // Smallest radius with outsideLine(i, radius) >= d (at most size()).
     int radiusFor(int i, float d) const;
 
   private:
+    // Distance from v to [lo, hi]; +inf for an empty interval (lo > hi).
+    static float toInterval(float v, float lo, float hi) {
+        if (lo > hi) return std::numeric_limits<float>::infinity();
+        return std::max(0.0f, std::max(lo - v, v - hi));
+    }
     std::vector<float> lo_, hi_;          // per line
     std::vector<float> pre_lo_, pre_hi_;  // range of lines [0, i]
     std::vector<float> suf_lo_, suf_hi_;  // range of lines [i, n)

@@ -4,7 +4,6 @@
 #include <limits>
 
 #include "segmentation/clustering.h"
-#include "segmentation/grid_bounds.h"
 
 namespace pickcell {
 
@@ -19,30 +18,25 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
         return out;
     }
     const int rows = map.rows(), cols = map.cols();
-    const std::vector<uint8_t> member = cellMask(map, object_cells);
-    const GridBounds bounds = gridBounds(map, member);
     const float d = static_cast<float>(metric.distance_mm), d2 = d * d;
-    std::vector<int> rc(cols), rr(rows);
-    for (int c = 0; c < cols; ++c) rc[c] = bounds.x.radiusFor(c, d / metric.scale_x);
-    for (int r = 0; r < rows; ++r) rr[r] = bounds.y.radiusFor(r, d / metric.scale_y);
-
     // owner: cluster number; -1 unowned object cell; -2 not an object cell.
     std::vector<int32_t> owner(map.size(), -2);
     for (CellIndex i : object_cells) owner[i] = -1;
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         for (CellIndex i : clusters[k]) owner[i] = static_cast<int32_t>(k);
     }
-    auto window = [&](CellIndex u, auto&& visit) {
+    // Visits the 8-neighbours of u inside the map.
+    auto neighbours = [&](CellIndex u, auto&& visit) {
         const int r = map.rowOf(u), c = map.colOf(u);
-        const int r0 = std::max(0, r - rr[r]), r1 = std::min(rows - 1, r + rr[r]);
-        const int c0 = std::max(0, c - rc[c]), c1 = std::min(cols - 1, c + rc[c]);
-        for (int r2 = r0; r2 <= r1; ++r2) {
-            for (int c2 = c0; c2 <= c1; ++c2) visit(r2 * cols + c2);
+        for (int r2 = std::max(0, r - 1); r2 <= std::min(rows - 1, r + 1); ++r2) {
+            for (int c2 = std::max(0, c - 1); c2 <= std::min(cols - 1, c + 1); ++c2) {
+                if (r2 != r || c2 != c) visit(r2 * cols + c2);
+            }
         }
     };
-    // Step 1 looks from every unowned cell; later steps only at unowned cells
-    // near the cells that joined in the previous step: an unowned cell with an
-    // owner nearby at an earlier step would already have joined then.
+    // Step 1 looks at every unowned cell; step t + 1 only at the unowned
+    // neighbours of the cells that joined at step t (any other unowned cell saw
+    // the same owners at step t and did not join).
     CellIndices candidates;
     for (CellIndex i : object_cells) {
         if (owner[i] == -1) candidates.push_back(i);
@@ -53,13 +47,13 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
         joins.clear();
         for (CellIndex u : candidates) {
             queued[u] = 0;
-            float best = std::numeric_limits<float>::infinity();
+            float best = d2;
             int32_t best_owner = -1;
-            window(u, [&](CellIndex v) {
+            neighbours(u, [&](CellIndex v) {
                 const int32_t o = owner[v];
                 if (o < 0) return;
                 const float dv = clusterDistance2(map[u], map[v], metric);
-                if (dv < d2 && (dv < best || (dv == best && o < best_owner))) {
+                if (dv < best || (dv == best && best_owner >= 0 && o < best_owner)) {
                     best = dv;
                     best_owner = o;
                 }
@@ -72,9 +66,8 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
         out.steps = step;
         candidates.clear();
         for (const auto& join : joins) {
-            window(join.first, [&](CellIndex v) {
-                if (owner[v] == -1 && !queued[v] &&
-                    clusterDistance2(map[join.first], map[v], metric) < d2) {
+            neighbours(join.first, [&](CellIndex v) {
+                if (owner[v] == -1 && !queued[v]) {
                     queued[v] = 1;
                     candidates.push_back(v);
                 }

@@ -5,10 +5,13 @@
 // unfiltered cells of its region without taking cells of a neighbour. Rule:
 // step 0 owns every cell of every cluster (selected or not, so occluded
 // neighbours keep theirs). At step t = 1..max_steps, each object cell u owned
-// by nobody, that has owned cells v with D(u, v) < d_ThE (the clustering
-// distance), joins the owner of the nearest such v (smallest D, then smallest
-// cluster number); all joins of a step happen at once, so the result does not
-// depend on the visiting order. It stops at the first step without joins.
+// by nobody, that has owned grid 8-neighbours v with D(u, v) < d_ThE (the
+// clustering distance), joins the owner of the nearest such v (smallest D, then
+// smallest cluster number); all joins of a step happen at once, so the result
+// does not depend on the visiting order. It stops at the first step without
+// joins. So a cell is regained by the cluster that reaches it first along a
+// chain of adjacent object cells each closer than d_ThE, one ring per step: the
+// grid chain, rather than any pair within d_ThE, keeps the cost linear.
 #include <string>
 #include <vector>
 

@@ -102,16 +102,16 @@ struct SelectionParams {
 
 // `restoration`: give clusters back the object cells the filter removed (method.md §3.4).
 // Unclaimed object cells join the nearest cluster they connect to under the clustering
-// distance, one ring of neighbours per step (restoration.h has the exact rule).
+// distance, one ring of grid neighbours per step (restoration.h has the exact rule).
 struct RestorationParams {
     bool enabled = true;
-    int max_steps = 20;  // growth steps; each reaches at most clustering.distance_mm further
+    int max_steps = 50;  // growth steps, one ring of grid 8-neighbours each
 
     template <class V>
     void visit(V& v) {
         v.flag("enabled", enabled, "give selected clusters back their unfiltered cells");
         v.number("max_steps", max_steps,
-                 "growth steps from the filtered cluster (each <= clustering.distance_mm)", 1,
+                 "growth steps from the filtered cluster, one ring of grid neighbours each", 1,
                  100000, "steps");
     }
 };

@@ -11,27 +11,48 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Squared distances from q to every cell of rows [r0, r1] x cols [c0, c1]
-// appended to out; non-members (NaN) and distances beyond limit2 become +inf, so
-// the loop has no branch and vectorises. Returns how many are finite.
-std::size_t gather(const std::vector<Point3f>& pts, int cols, const Point3f& q, int r0, int r1,
-                   int c0, int c1, float limit2, std::vector<float>* out) {
-    std::size_t finite = 0;
+float sq(float v) { return v * v; }
+
+// Squared distances from q to the member cells of rows [r0, r1] x cols [c0, c1]
+// (the query included, at 0): those <= pack2 are packed into `packed`, and
+// those <= count2 (>= pack2) counted. Writes are unconditional and the counts
+// are sums of comparisons, so the loop has no data-dependent branch.
+struct Gathered {
+    std::size_t packed = 0;   // entries <= pack2
+    std::size_t counted = 0;  // entries <= count2
+};
+Gathered gather(const RangeMap& map, const std::vector<uint8_t>& member, int cols, const Point3f& q,
+                int r0, int r1, int c0, int c1, float pack2, float count2,
+                std::vector<float>* packed) {
+    Gathered g;
     const int width = c1 - c0 + 1;
+    packed->resize(static_cast<std::size_t>(r1 - r0 + 1) * width);
+    float* out = packed->data();
     for (int r = r0; r <= r1; ++r) {
-        const Point3f* p = &pts[static_cast<std::size_t>(r) * cols + c0];
-        const std::size_t at = out->size();
-        out->resize(at + width);
-        float* d = out->data() + at;
+        const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
+        const Point3f* p = &map.cells()[at];
+        const uint8_t* m = &member[at];
         for (int c = 0; c < width; ++c) {
             const float dx = p[c].x - q.x, dy = p[c].y - q.y, dz = p[c].z - q.z;
-            const float d2 = dx * dx + dy * dy + dz * dz;  // NaN for non-members
-            const bool in = d2 <= limit2;
-            d[c] = in ? d2 : kInf;
-            finite += in;
+            const float d2 = m[c] ? dx * dx + dy * dy + dz * dz : kInf;
+            out[g.packed] = d2;
+            g.packed += d2 <= pack2;
+            g.counted += d2 <= count2;
         }
     }
-    return finite;
+    packed->resize(g.packed);
+    return g;
+}
+
+// Sum of the square roots of the k smallest entries of *d (size >= k) and the
+// largest of them.
+void kNearestSum(std::vector<float>* d, std::size_t k, double* sum, float* kth) {
+    std::vector<float>& v = *d;
+    if (v.size() > k) std::nth_element(v.begin(), v.begin() + (k - 1), v.end());
+    double s = 0.0;
+    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(v[i]);
+    *sum = s;
+    *kth = v[k - 1];
 }
 
 }  // namespace
@@ -41,66 +62,83 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     NeighbourDistances out;
     const int rows = map.rows(), cols = map.cols();
     const std::size_t k = static_cast<std::size_t>(neighbours);
-    // Members only: other cells are NaN, so their distances fail every comparison.
-    std::vector<Point3f> pts(map.size());
-    std::vector<uint8_t> member(map.size(), 0);
-    for (CellIndex i : cells) {
-        pts[i] = map[i];
-        member[i] = 1;
-    }
+    const std::vector<uint8_t> member = cellMask(map, cells);
     const GridBounds bounds = gridBounds(map, member);
     const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
     out.d_mean.resize(cells.size());
-    std::vector<float> buf;
-    buf.reserve(256);
-    // Smallest radius whose outside bound reaches t (the axis size if none does).
-    auto radiusX = [&](int c, float x, float t) {
+    // Smallest radius whose squared outside bound reaches t2 (the axis size if none
+    // does). Squares throughout: sqrt(t2)^2 may round below t2, and the proof below
+    // compares squared distances.
+    auto radiusX = [&](int c, float x, float t2) {
         int w = 1;
-        while (w < cols && bounds.x.outside(c, x, w) < t) ++w;
+        while (w < cols && sq(bounds.x.outside(c, x, w)) < t2) ++w;
         return w;
     };
-    auto radiusY = [&](int r, float y, float t) {
+    auto radiusY = [&](int r, float y, float t2) {
         int w = 1;
-        while (w < rows && bounds.y.outside(r, y, w) < t) ++w;
+        while (w < rows && sq(bounds.y.outside(r, y, w)) < t2) ++w;
         return w;
     };
-    // A window holding >= k candidates has a k-th distance t >= the true one, so
-    // the window whose bounds reach t is provably enough: at most two passes.
-    // With fewer than k candidates the binding axis doubles. Each cell starts
-    // with the window its predecessor's k-th distance needed (neighbours agree).
+    // The query is its own nearest point (distance 0), so the k nearest others are
+    // the k + 1 nearest of the window minus one zero: same sum, no special case.
+    // The query is its own nearest point (distance 0), so the k nearest others are
+    // the k + 1 nearest of the window minus one zero: same sum, no special case.
+    //
+    // Proof of a window: if >= k + 1 of its points lie within `reach` = min(outside
+    // bound, limit), they include the k + 1 nearest of the whole set (every point
+    // outside is >= bound away). Only points <= reach2 are then candidates, and
+    // fewer still: with a pivot p2 <= reach2, if >= k + 1 points are <= p2 the
+    // k + 1 nearest are among them. The pivot is the previous cell's (k+1)-th
+    // squared distance plus 30 %, so typically only a few more than k + 1 points
+    // reach the selection.
+    //
+    // A window without k + 1 points within reach but with k + 1 within limit has a
+    // (k+1)-th distance t >= the true one, so the window whose bounds reach t is
+    // provably enough. With fewer points the binding axis doubles. Each cell starts
+    // with the window its predecessor's t needed (neighbours agree).
+    const std::size_t k1 = k + 1;
+    std::vector<float> near;
+    near.reserve(256);
     int wr = 1, wc = 1;
+    float pivot2 = kInf;
     for (std::size_t n = 0; n < cells.size(); ++n) {
         const CellIndex self = cells[n];
         const int r = map.rowOf(self), c = map.colOf(self);
-        const Point3f q = pts[self];
+        const Point3f q = map[self];
         float result = kInf;
         for (;;) {
-            buf.clear();
-            const int r0 = std::max(0, r - wr), c0 = std::max(0, c - wc);
-            const int c1 = std::min(cols - 1, c + wc);
-            std::size_t finite =
-                gather(pts, cols, q, r0, std::min(rows - 1, r + wr), c0, c1, limit2, &buf);
-            buf[static_cast<std::size_t>(r - r0) * (c1 - c0 + 1) + (c - c0)] = kInf;  // self
-            --finite;
-            out.candidates += static_cast<long long>(buf.size());
             const float bx = bounds.x.outside(c, q.x, wc), by = bounds.y.outside(r, q.y, wr);
-            if (finite >= k) {
-                std::nth_element(buf.begin(), buf.begin() + (k - 1), buf.end());
-                const float t = std::sqrt(buf[k - 1]);
-                if (t <= std::min(bx, by)) {
-                    double sum = 0.0;
-                    for (std::size_t i = 0; i < k; ++i) sum += std::sqrt(buf[i]);
-                    result = static_cast<float>(sum / k);
-                    wc = radiusX(c, q.x, t);
-                    wr = radiusY(r, q.y, t);
-                    break;
-                }
-                wc = std::max(wc, radiusX(c, q.x, t));
-                wr = std::max(wr, radiusY(r, q.y, t));
+            const float bound = std::min(bx, by), reach2 = std::min(sq(bound), limit2);
+            const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
+            const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
+            const float p2 = std::min(pivot2, reach2);
+            const Gathered g = gather(map, member, cols, q, r0, r1, c0, c1, p2, reach2, &near);
+            out.candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
+            if (g.packed >= k1) {
+                double sum = 0.0;
+                float t2 = 0.0f;
+                kNearestSum(&near, k1, &sum, &t2);
+                result = static_cast<float>(sum / k);
+                wc = radiusX(c, q.x, t2);
+                wr = radiusY(r, q.y, t2);
+                pivot2 = 1.15f * t2;
+                break;
+            }
+            if (g.counted >= k1) {  // the pivot was too tight: this window suffices
+                pivot2 = kInf;
+                continue;
+            }
+            pivot2 = kInf;
+            const Gathered all =
+                gather(map, member, cols, q, r0, r1, c0, c1, limit2, limit2, &near);
+            if (all.packed >= k1) {
+                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.end());
+                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1]));
+                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1]));
                 continue;
             }
             // Every cell within `limit` is inside the window: fewer than k exist.
-            if (std::min(bx, by) > limit) break;
+            if (bound > limit) break;
             if (bx <= by) {
                 wc = std::min(2 * wc, cols);
             } else {

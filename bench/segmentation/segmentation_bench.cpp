@@ -1,0 +1,113 @@
+// Full segmentation against PCL's StatisticalOutlierRemoval + EuclideanClusterExtraction
+// on the same plate-free points, in the same run (conventions §11).
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+#include "core/cloud_io.h"
+#include "segmentation/clustering.h"
+#include "segmentation/segment.h"
+#include "synthetic_scene.h"
+
+namespace pickcell {
+namespace {
+
+double medianMs(int runs, const std::function<void()>& f) {
+    std::vector<double> ms;
+    for (int i = 0; i < runs; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+    }
+    std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+    return ms[ms.size() / 2];
+}
+
+void run(const char* name, const bench::SceneSpec& spec, int runs) {
+    RangeMap empty;
+    const RangeMap scan = bench::syntheticScene(spec, &empty);
+    SegmentationParams params;
+    const PlateFit fit = fitPlate(empty, params.plate);
+    if (!fit.ok) {
+        std::printf("%s: plate fit failed: %s\n", name, fit.message.c_str());
+        return;
+    }
+    // Ours: stage medians over the runs.
+    std::vector<SegmentationResult> results;
+    const double total =
+        medianMs(runs, [&] { results.push_back(segment(scan, fit.model, params)); });
+    auto stage = [&](double StageTimings::*field) {
+        std::vector<double> v;
+        for (const auto& r : results) v.push_back(r.ms.*field);
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+    };
+    const SegmentationResult& res = results.front();
+
+    // PCL on the same object points (unorganised: the organised path aborts on NaN
+    // cells in Debian's asserting build unless given indices, pitfalls.md).
+    const PlateSubtraction objects = subtractPlate(scan, fit.model, params.plate);
+    const auto cloud = toPcl(scan, objects.object_cells).makeShared();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr filtered(new pcl::PointCloud<pcl::PointXYZ>);
+    const int pcl_runs = std::max(1, runs / 3);
+    const double pcl_sor = medianMs(pcl_runs, [&] {
+        pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+        sor.setInputCloud(cloud);
+        sor.setMeanK(params.filter.neighbours);
+        sor.setStddevMulThresh(params.filter.alpha);
+        sor.filter(*filtered);
+    });
+    std::vector<pcl::PointIndices> pcl_clusters;
+    const double pcl_ece = medianMs(pcl_runs, [&] {
+        pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
+        tree->setInputCloud(filtered);
+        pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
+        ece.setClusterTolerance(params.clustering.distance_mm);
+        ece.setMinClusterSize(params.clustering.min_points);
+        ece.setSearchMethod(tree);
+        ece.setInputCloud(filtered);
+        pcl_clusters.clear();
+        ece.extract(pcl_clusters);
+    });
+
+    std::printf("\n%s: %d x %d map, %d valid, %d object points, %d parts\n", name, scan.rows(),
+                scan.cols(), res.counts.valid_cells, res.counts.object_cells, spec.parts);
+    std::printf("  ours: %d filtered out, %d clusters (%d selected); PCL: %zu kept, %zu clusters\n",
+                res.counts.filtered_out, res.counts.clusters, res.counts.selected, filtered->size(),
+                pcl_clusters.size());
+    std::printf("| stage | pickcell ms | PCL ms | PCL / pickcell |\n|---|---|---|---|\n");
+    std::printf("| plate subtraction | %.2f | - | - |\n", stage(&StageTimings::plate));
+    std::printf("| statistical filter (k=%d) | %.2f | %.1f | %.1fx |\n", params.filter.neighbours,
+                stage(&StageTimings::filter), pcl_sor, pcl_sor / stage(&StageTimings::filter));
+    std::printf("| Euclidean clustering (%.1f mm) | %.2f | %.1f | %.1fx |\n",
+                params.clustering.distance_mm, stage(&StageTimings::clustering), pcl_ece,
+                pcl_ece / stage(&StageTimings::clustering));
+    std::printf("| restoration | %.2f | - | - |\n", stage(&StageTimings::restoration));
+    std::printf("| selection | %.2f | - | - |\n", stage(&StageTimings::selection));
+    std::printf("| **total** | **%.2f** | **%.1f** | **%.1fx** |\n", total, pcl_sor + pcl_ece,
+                (pcl_sor + pcl_ece) / total);
+}
+
+}  // namespace
+}  // namespace pickcell
+
+int main(int argc, char** argv) {
+    const int runs = argc > 1 ? std::atoi(argv[1]) : 9;
+    pickcell::bench::SceneSpec paper;
+    pickcell::run("paper size", paper, runs);
+    pickcell::bench::SceneSpec large;
+    large.rows = 2000;
+    large.cols = 2560;
+    large.parts = 16 * 6;  // same density over a 5.8x larger field
+    large.seed = 2;
+    pickcell::run("large", large, std::max(1, runs / 3));
+    return 0;
+}
