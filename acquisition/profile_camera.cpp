@@ -378,8 +378,9 @@ struct ProfileCamera::Impl {
     // One attempt: trigger (software mode) and collect the blocks of one scan.
     ScanResult attempt(ScanResult r) {
         const bool software = p.trigger == "software";
-        drain();
         if (software) {
+            drain();  // idle blocks and leftovers of a failed scan; free-running keeps them
+
             ArvCamera* cam = camera;
             if (!withDeadline([cam] {
                     GErr err;

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     std::vector<Command> commands = {
         addDemoCommand(app),
         addPendingCommand(app, "sim", "Simulated profile camera: render scenes, serve GigE Vision"),
-        addPendingCommand(app, "scan", "Acquire one scan from a GigE Vision profile camera"),
+        addScanCommand(app),
         addPendingCommand(app, "cycle", "Run one pick cycle: acquire, segment, match, rank"),
         addPendingCommand(app, "serve", "Cell server for a robot or PLC (TCP line protocol)"),
         addPendingCommand(app, "replay", "Run the pipeline offline over recordings"),

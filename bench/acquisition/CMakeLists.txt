@@ -1,0 +1,2 @@
+add_executable(acquisition_bench acquisition_bench.cpp)
+target_link_libraries(acquisition_bench PRIVATE pickcell_acquisition pickcell_simcam pickcell_core)
