@@ -97,13 +97,14 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     };
     take(params.coarse_points, p.coarse);
     take(params.coarse_icp_points, p.coarse_icp);
-    // The fine set: half footprint-boundary cells, half uniform. On flat tops
+    // The fine set: a share of footprint-boundary cells, the rest uniform. On flat tops
     // (normals all along z) only the boundary constrains x, y and yaw, through
     // the point-to-point pull of (1); a uniform sample would hold ~5 % boundary
     // points, so the boundary is oversampled (normal-space sampling in spirit,
     // Rusinkiewicz & Levoy 2001: balance the constraints, not the area).
     const std::vector<uint32_t> edge = boundaryCells(t.map, rng);
-    const std::size_t n_edge = std::min<std::size_t>(edge.size(), params.fine_points / 2);
+    const std::size_t n_edge = std::min<std::size_t>(
+        edge.size(), static_cast<std::size_t>(params.fine_boundary_fraction * params.fine_points));
     for (std::size_t i = 0; i < n_edge; ++i) {
         const Point3f& q = t.map[edge[i]];
         p.fine.push_back(Eigen::Vector3d(q.x, q.y, q.z) - p.centroid);

@@ -27,12 +27,13 @@ struct MatchingParams {
 
     // --- fine alignment (point-to-plane ICP, Ceres) ---
     int fine_points = 1500;                // template points used by the fine ICP
+    double fine_boundary_fraction = 0.25;  // share of them on the footprint boundary
     int icp_max_iterations = 20;           // association + solve rounds
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
     double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
     double icp_distance_shrink = 0.7;      // gate factor per round
-    double icp_translation_tol_mm = 1e-3;  // converged when the update is below both, mm
-    double icp_rotation_tol_deg = 1e-3;    // deg
+    double icp_translation_tol_mm = 2e-3;  // converged when the update is below both, mm
+    double icp_rotation_tol_deg = 5e-3;    // deg
     int normal_span_cells = 2;             // cluster normals from neighbours this many cells away
     double crop_margin_mm = 5.0;           // cluster window margin around its cells, mm
 
@@ -62,6 +63,9 @@ struct MatchingParams {
                  "%");
         v.number("fine_points", fine_points, "template points used by the fine ICP", 16, 1000000,
                  "points");
+        v.number("fine_boundary_fraction", fine_boundary_fraction,
+                 "share of the fine points taken on the template's footprint boundary", 0.0, 1.0,
+                 "");
         v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,
                  "");
         v.number("icp_distance_start_mm", icp_distance_start_mm,
