@@ -8,7 +8,7 @@ file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands
 add_executable(pickcell main.cpp ${command_sources})
 target_link_libraries(pickcell PRIVATE
     pickcell_config pickcell_matching pickcell_templates pickcell_segmentation
-    pickcell_acquisition pickcell_sim pickcell_calibration pickcell_core
+    pickcell_acquisition pickcell_sim pickcell_simcam pickcell_calibration pickcell_core
     spdlog::spdlog CLI11::CLI11)
 
 # The cell server's protocol and sockets (no pipeline dependency: testable alone).
@@ -19,8 +19,9 @@ target_link_libraries(pickcell_server PUBLIC pickcell_core Eigen3::Eigen Threads
 target_link_libraries(pickcell PRIVATE pickcell_server)
 
 # The pick cycle shared by cycle, serve, replay, demo and eval.
-add_library(pickcell_cell cell/pick_cycle.cpp cell/overlay.cpp)
+add_library(pickcell_cell cell/pick_cycle.cpp cell/overlay.cpp cell/part_templates.cpp
+    cell/truth_check.cpp)
 target_link_libraries(pickcell_cell PUBLIC pickcell_config pickcell_server pickcell_matching
-    pickcell_segmentation pickcell_templates pickcell_core
+    pickcell_segmentation pickcell_templates pickcell_sim pickcell_core
     PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(pickcell PRIVATE pickcell_cell)

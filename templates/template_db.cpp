@@ -144,6 +144,11 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
             e.tmpl.grasps.push_back(*pose);
         }
     }
+    if (n["model_pose"]) {
+        const auto pose = parseGrasp(n["model_pose"].as<std::string>(""));
+        if (!pose) badEntry(index, k, n, "'model_pose' is not x,y,z,roll,pitch,yaw");
+        e.T_template_model = *pose;
+    }
     try {
         if (n["min_overlap_percent"]) e.tmpl.min_overlap_percent = n["min_overlap_percent"].as<double>();
         if (n["max_error_mm"]) e.tmpl.max_error_mm = n["max_error_mm"].as<double>();
@@ -206,7 +211,7 @@ std::string formatGrasp(const Eigen::Isometry3d& T) {
     const double v[6] = {T.translation().x(), T.translation().y(), T.translation().z(),
                          roll / kDegToRad,      pitch / kDegToRad,     yaw / kDegToRad};
     std::ostringstream s;
-    s.precision(10);
+    s.precision(17);
     for (int k = 0; k < 6; ++k) s << (k ? "," : "") << v[k] + 0.0;  // + 0.0: no "-0"
     return s.str();
 }
@@ -316,6 +321,9 @@ void TemplateDatabase::writeIndex() const {
                 << YAML::Key << "x_spacing_mm" << YAML::Value << g.x_spacing_mm
                 << YAML::Key << "y_origin_mm" << YAML::Value << g.y_origin_mm
                 << YAML::Key << "y_spacing_mm" << YAML::Value << g.y_spacing_mm << YAML::EndMap;
+        }
+        if (!e.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
+            out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.T_template_model);
         }
         out << YAML::Key << "source" << YAML::Value << e.source;
         out << YAML::Key << "created" << YAML::Value << e.created;

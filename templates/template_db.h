@@ -21,6 +21,9 @@ struct TemplateEntry {
     std::string source;      // recording or mesh it was taught from
     std::string created;     // ISO 8601 UTC
     std::string pickcell_version;
+    // Pose of the part's model frame (CAD) in the template frame, for templates
+    // made from a model; identity for taught scans, whose frame is the model's.
+    Eigen::Isometry3d T_template_model = Eigen::Isometry3d::Identity();
 };
 
 class TemplateDatabase {
@@ -48,7 +51,7 @@ private:
 };
 
 // Grasp text of the CLI and the index: "x,y,z,roll,pitch,yaw" in mm and
-// degrees, R = Rz(yaw) Ry(pitch) Rx(roll). nullopt on malformed text.
+// degrees, R = Rz(yaw) Ry(pitch) Rx(roll), 17 digits (exact). nullopt on malformed text.
 std::optional<Eigen::Isometry3d> parseGrasp(const std::string& text);
 std::string formatGrasp(const Eigen::Isometry3d& T);
 

@@ -47,6 +47,16 @@ SegmentationParams segmentationParams(const CellConfig& config) {
     return p;
 }
 
+CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate) {
+    CellModels m;
+    m.plate = plate;
+    for (const TemplateEntry& e : db.entries()) {
+        m.templates.push_back(e.tmpl);
+        m.T_template_model.push_back(e.T_template_model);
+    }
+    return m;
+}
+
 CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,
                           const std::string& source) {
     CycleOutcome out;
@@ -68,8 +78,10 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
     }
     // Only selected clusters are matched: an occluded part is never a pick.
     std::vector<CellIndices> selected;
-    for (const SegmentedCluster& c : out.segmentation.clusters) {
-        if (c.selected) selected.push_back(c.cells);
+    for (std::size_t k = 0; k < out.segmentation.clusters.size(); ++k) {
+        if (!out.segmentation.clusters[k].selected) continue;
+        selected.push_back(out.segmentation.clusters[k].cells);
+        out.selected.push_back(static_cast<int>(k));
     }
     if (models.templates.empty()) {
         out.message = out.report.error = "no templates: the cell cannot identify any part";
@@ -89,7 +101,12 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         rp.template_id = p.part + "#" + std::to_string(p.template_id);
         rp.overlap_percent = p.overlap_percent;
         rp.error_mm = p.error_mm;
-        rp.T_robot_part = models.T_robot_world * p.T_world_part;
+        const std::size_t t = static_cast<std::size_t>(p.template_index);
+        const Eigen::Isometry3d T_world_model =
+            p.T_world_part * (t < models.T_template_model.size() ? models.T_template_model[t]
+                                                                : Eigen::Isometry3d::Identity());
+        out.T_world_model.push_back(T_world_model);
+        rp.T_robot_part = models.T_robot_world * T_world_model;
         for (const Eigen::Isometry3d& g : p.T_world_grasp) {
             rp.T_robot_grasps.push_back(models.T_robot_world * g);
         }
@@ -110,11 +127,7 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
     if (ec) throw FileError(dir, "cannot create the output folder: " + ec.message());
     const SegmentationResult& seg = outcome.segmentation;
 
-    // Which selected cluster each match belongs to.
-    std::vector<int> selected_index;
-    for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
-        if (seg.clusters[k].selected) selected_index.push_back(static_cast<int>(k));
-    }
+    const std::vector<int>& selected_index = outcome.selected;
 
     nlohmann::json clusters = nlohmann::json::array();
     std::vector<OverlayCluster> overlay_clusters(seg.clusters.size());
@@ -162,10 +175,11 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                          {"overlap_percent", round4(rp.overlap_percent)},
                          {"error_mm", round4(rp.error_mm)},
                          {"d_xy_mm", round4(p.d_xy_mm)},
-                         {"T_world_part", poseJson(p.T_world_part)},
+                         {"T_world_template", poseJson(p.T_world_part)},
+                         {"T_world_part", poseJson(outcome.T_world_model[i])},
                          {"T_robot_part", poseJson(rp.T_robot_part)},
                          {"grasps_robot", grasps}});
-        overlay_picks.push_back({rp.id, p.T_world_part});
+        overlay_picks.push_back({rp.id, outcome.T_world_model[i]});
     }
     nlohmann::json result = {{"ok", outcome.ok},
                              {"message", outcome.message},

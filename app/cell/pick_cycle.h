@@ -11,7 +11,7 @@
 #include "app/server/cycle_report.h"
 #include "matching/match.h"
 #include "segmentation/segment.h"
-#include "templates/template.h"
+#include "templates/template_db.h"
 
 namespace pickcell {
 
@@ -19,6 +19,9 @@ namespace pickcell {
 struct CellModels {
     PlateModel plate;
     std::vector<Template> templates;
+    // Per template: its model frame in the template frame (identity for taught
+    // scans), so picks report the part's model pose (TemplateEntry).
+    std::vector<Eigen::Isometry3d> T_template_model;
     Eigen::Isometry3d T_robot_world = Eigen::Isometry3d::Identity();
     std::string calibration = "uncalibrated (T_robot_world = identity)";
 };
@@ -27,11 +30,16 @@ struct CycleOutcome {
     bool ok = false;
     std::string message = "runPickCycle was not called";
     SegmentationResult segmentation;
-    MatchResult matching;
+    MatchResult matching;              // matching.clusters[m] is segmentation cluster selected[m]
+    std::vector<int> selected;         // indices of the selected segmentation clusters
+    std::vector<Eigen::Isometry3d> T_world_model;  // per pick: the part's model pose
     CycleReport report;  // picks in the robot frame, timings
 };
 
 SegmentationParams segmentationParams(const CellConfig& config);
+
+// Models from a template database (templates and their model poses).
+CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate);
 
 // Never invents a pose: a cluster that is occluded or unassigned gives no pick.
 CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,

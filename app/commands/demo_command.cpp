@@ -1,79 +1,174 @@
-// `pickcell demo`: what `make demo` runs. It grows with the modules into one
-// full pick cycle; today it exercises the foundation end to end: a synthetic
-// scan is written as a recording, read back, checked bit for bit and exported.
+// `pickcell demo`: what `make demo` runs. One full pick cycle through the real
+// GigE Vision path: a seeded bin scene is simulated, served in-process as a
+// GigE Vision profile camera on loopback, scanned by ProfileCamera, segmented
+// and matched against templates made from the simulator's part models; the
+// pick table is printed beside the ground truth.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
+#include "acquisition/profile_camera.h"
+#include "app/cell/part_templates.h"
+#include "app/cell/pick_cycle.h"
+#include "app/cell/truth_check.h"
 #include "app/commands/command.h"
-#include "core/cloud_io.h"
-#include "core/recording.h"
+#include "core/error.h"
+#include "sim/physics.h"
+#include "sim/render.h"
+#include "simcam/serve.h"
+
+namespace fs = std::filesystem;
 
 namespace pickcell {
 namespace {
 
-// A plate at z = 0 carrying a 20 x 30 x 8 mm box and a 10 mm-radius cylinder
-// lying along y, sampled like the paper's sensor (6 points/mm in x, 10
-// profiles/mm in y, 0.06 mm per count in z). Raw values start at 1000 counts
-// so the plate is not confused with the missing value 0.
-Recording syntheticScan() {
-    Recording rec;
-    rec.cols = 360;   // 60 mm
-    rec.rows = 500;   // 50 mm
-    rec.sensor_to_world.x = {1.0 / 6.0, 0.0};
-    rec.sensor_to_world.z = {0.06, -60.0};
-    rec.scan.y_spacing_mm = 0.1;
-    rec.scan.trigger = "software";
-    rec.camera = {"pickcell", "synthetic", "demo-0001", "none", ""};
-    rec.raw.assign(static_cast<std::size_t>(rec.rows) * rec.cols, 0);
-    rec.row_info.resize(rec.rows);
-    for (int r = 0; r < rec.rows; ++r) {
-        const double y = 0.1 * r;
-        rec.row_info[r] = {y, r / 5000.0, 10 * r};
-        for (int c = 0; c < rec.cols; ++c) {
-            const double x = c / 6.0;
-            double z = 0.0;
-            if (x >= 5 && x < 25 && y >= 10 && y < 40) z = 8.0;  // box
-            const double dx = x - 42.0;
-            if (std::abs(dx) < 10.0 && y >= 5 && y < 45) z = std::max(z, std::sqrt(100.0 - dx * dx));
-            const bool shadow = x >= 25 && x < 26.5 && y >= 10 && y < 40;  // laser shadow of the box
-            rec.raw[static_cast<std::size_t>(r) * rec.cols + c] =
-                shadow ? 0 : static_cast<uint16_t>(std::lround((z + 60.0) / 0.06));
-        }
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// The template database of the simulator's parts: loaded if `dir` holds one,
+// otherwise authored from the part models (as `template from-mesh` does).
+TemplateDatabase demoTemplates(const std::string& dir, const sim::PartLibrary& library,
+                               const sim::SensorParams& sensor, const PlateModel& plate,
+                               const SegmentationParams& seg, uint64_t seed) {
+    if (fs::exists(fs::path(dir) / "templates.yaml")) {
+        TemplateDatabase db = TemplateDatabase::open(dir);
+        if (!db.entries().empty()) return db;
     }
-    return rec;
+    TemplateDatabase db = TemplateDatabase::openOrCreate(dir);
+    for (const std::string& name : library.names()) {
+        const PartTemplatesResult r =
+            partTemplates(library.at(name), sensor, plate, seg, FaceSearchParams{}, seed);
+        if (!r.ok) throw Error("demo: templates of '" + name + "': " + r.message);
+        for (const PartTemplate& t : r.templates) db.add(t.entry);
+        spdlog::debug("{}", r.message);
+    }
+    return db;
 }
 
 }  // namespace
 
 Command addDemoCommand(CLI::App& app) {
-    auto out_dir = std::make_shared<std::string>("demo-out");
+    struct Options {
+        std::string out = "demo-out";
+        uint64_t seed = 7;
+        int parts = 10;
+        std::string address = "127.0.0.1";
+    };
+    auto opt = std::make_shared<Options>();
     Command cmd;
-    cmd.parser = app.add_subcommand("demo", "Run the built-in demonstration (what 'make demo' runs)");
-    cmd.parser->add_option("--out", *out_dir, "Output folder")->capture_default_str();
-    cmd.run = [out_dir]() -> int {
-        namespace fs = std::filesystem;
-        const fs::path out(*out_dir);
-        const Recording rec = syntheticScan();
-        const std::string rec_dir = (out / "recording").string();
-        saveRecording(rec, rec_dir);
-        const RangeMap original = toRangeMap(rec);
-        const RangeMap replayed = toRangeMap(loadRecording(rec_dir));
-        if (!identical(original, replayed)) {
-            spdlog::error("demo: the recording did not reproduce the range map bit for bit");
-            return kExitFailure;
+    cmd.parser = app.add_subcommand("demo", "One full pick cycle on the built-in simulated camera");
+    cmd.parser->add_option("--out", opt->out, "Output folder")->capture_default_str();
+    cmd.parser->add_option("--seed", opt->seed, "Scene seed")->capture_default_str();
+    cmd.parser->add_option("--parts", opt->parts, "Parts dropped into the scene")
+        ->check(CLI::Range(1, 60))
+        ->capture_default_str();
+    cmd.parser->add_option("--address", opt->address, "Loopback address of the simulated camera")
+        ->capture_default_str();
+    cmd.run = [opt]() -> int {
+        const auto t_start = Clock::now();
+        const fs::path out(opt->out);
+        const CellConfig config;  // the defaults of config/cell.yaml
+        const SegmentationParams seg = segmentationParams(config);
+        const sim::PartLibrary library = sim::PartLibrary::standard();
+        const sim::SensorParams sensor;
+
+        // 1. The cell before the first scan: plate and templates.
+        auto t = Clock::now();
+        const PlateFit plate = simulatedPlate(sensor, config.plate, opt->seed);
+        if (!plate.ok) throw Error("demo: plate calibration failed: " + plate.message);
+        const TemplateDatabase db = demoTemplates((out / "templates").string(), library, sensor,
+                                                  plate.model, seg, opt->seed);
+        const double setup_ms = msSince(t);
+
+        // 2. A bin scene and its ground truth.
+        t = Clock::now();
+        sim::DropParams drop;
+        drop.parts = opt->parts;
+        const sim::SceneResult scene = sim::generateScene(library, drop, opt->seed);
+        if (scene.scene.parts.empty()) throw Error("demo: scene generation failed: " + scene.message);
+        const sim::RenderResult truth_scan = sim::render(scene.scene, library, sensor, opt->seed);
+        if (!truth_scan.ok) throw Error("demo: rendering failed: " + truth_scan.message);
+        const double sim_ms = msSince(t);
+
+        // 3. The scan, over GigE Vision: camera served on loopback, ProfileCamera client.
+        t = Clock::now();
+        SimCameraParams cam_params;
+        cam_params.address = opt->address;
+        cam_params.encoder_resolution_mm = sensor.encoder_mm_per_tick;
+        cam_params = simCameraParamsFor(truth_scan.recording, cam_params);
+        SimCameraServer server(cam_params, recordingSource({truth_scan.recording}));
+        AcquisitionParams acq = config.acquisition;
+        acq.address = opt->address;
+        acq.roi_width = truth_scan.recording.cols;
+        acq.profiles_per_scan = truth_scan.recording.rows;
+        acq.profile_rate_hz = 20000.0;
+        ProfileCamera camera(acq);
+        const CameraStatus status = camera.open();
+        if (!status.ok()) throw Error("demo: camera: " + status.message);
+        const ScanResult scan = camera.grabScan();
+        camera.close();
+        if (!scan.ok()) throw Error("demo: scan failed: " + scan.message);
+        const double acquire_ms = msSince(t);
+        saveRecording(scan.recording, (out / "recording").string());
+        sim::saveTruth(truth_scan.truth, (out / "recording").string());
+
+        // 4. The pick cycle.
+        const RangeMap map = toRangeMap(scan.recording);
+        CycleOutcome cycle = runPickCycle(map, modelsFrom(db, plate.model), config,
+                                          "gige://" + opt->address + " " + cam_params.serial);
+        cycle.report.stage_ms["acquire"] = acquire_ms;
+        if (!cycle.ok) throw Error("demo: cycle failed: " + cycle.message);
+        writeCycleOutputs(cycle, map, config.outputs, out.string());
+
+        // 5. The picks against the ground truth.
+        const sim::GroundTruth& truth = truth_scan.truth;
+        std::printf("pickcell demo: %zu parts dropped (seed %llu), %zu templates of %zu parts\n",
+                    scene.scene.parts.size(), static_cast<unsigned long long>(opt->seed),
+                    db.entries().size(), library.names().size());
+        std::printf("scan over GigE Vision: %d x %d, %d blocks, %d incomplete, %.0f ms\n",
+                    map.cols(), map.rows(), scan.stats.blocks, scan.stats.incomplete_buffers,
+                    acquire_ms);
+        std::printf("segmentation: %d clusters, %d selected, %d occluded\n\n",
+                    cycle.segmentation.counts.clusters, cycle.segmentation.counts.selected,
+                    cycle.segmentation.counts.occluded);
+        std::cout << pickTable(cycle) << "\n";
+        std::printf("%3s %-12s %-12s %-9s %10s %10s\n", "id", "picked as", "truth", "pickable",
+                    "err mm", "err deg");
+        int wrong = 0;
+        for (std::size_t i = 0; i < cycle.report.picks.size(); ++i) {
+            const Pick& p = cycle.matching.picks[i];
+            const int part = majorityPart(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells);
+            if (part < 0) {
+                std::printf("%3d %-12s %-12s\n", cycle.report.picks[i].id, p.part.c_str(), "(none)");
+                ++wrong;
+                continue;
+            }
+            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(part)];
+            const PoseError e = poseError(cycle.T_world_model[i], gt.T_world_part, gt.symmetries);
+            const bool ok = gt.name == p.part && gt.pickable && e.translation_mm < 1.0 &&
+                            e.rotation_deg < 1.0;
+            wrong += ok ? 0 : 1;
+            std::printf("%3d %-12s %-12s %-9s %10.3f %10.3f%s\n", cycle.report.picks[i].id,
+                        p.part.c_str(), gt.name.c_str(), gt.pickable ? "yes" : "NO",
+                        e.translation_mm, e.rotation_deg, ok ? "" : "  <- false pick");
         }
-        savePly(replayed, {}, (out / "scene.ply").string());
-        savePcd(replayed, (out / "scene.pcd").string());
-        std::cout << "pickcell demo (foundation stage: acquisition, segmentation and matching "
-                     "are not built yet)\n"
-                  << "  synthetic scan        " << rec.cols << " x " << rec.rows << " cells, "
-                  << countValid(replayed) << " valid\n"
-                  << "  recording             " << rec_dir << " (reloaded bit for bit)\n"
-                  << "  exports               " << (out / "scene.ply").string() << ", "
-                  << (out / "scene.pcd").string() << "\n";
-        return kExitOk;
+        int pickable = 0;
+        for (const sim::PartTruth& gt : truth.parts) pickable += gt.pickable ? 1 : 0;
+        std::printf("\n%zu picks, %d false; %d of %zu parts were pickable\n",
+                    cycle.report.picks.size(), wrong, pickable, truth.parts.size());
+        std::printf("time: set-up %.0f ms, simulation %.0f ms, acquisition %.0f ms, "
+                    "segmentation %.1f ms, matching %.1f ms, total %.0f ms\n",
+                    setup_ms, sim_ms, acquire_ms, cycle.segmentation.ms.total,
+                    cycle.matching.seconds * 1000.0, msSince(t_start));
+        std::printf("wrote %s/ (result.json, overlay.png, clusters.ply, disparity-*.png, "
+                    "recording/, templates/)\n", out.string().c_str());
+        return wrong == 0 ? kExitOk : kExitFailure;
     };
     return cmd;
 }

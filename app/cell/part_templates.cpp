@@ -1,0 +1,136 @@
+#include "app/cell/part_templates.h"
+
+#include <algorithm>
+
+#include "sim/physics.h"
+#include "sim/render.h"
+
+namespace pickcell {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+struct Face {
+    Eigen::Vector3d up_in_part;  // world z seen from the part frame
+    std::vector<Eigen::Isometry3d> poses;
+};
+
+// The organised cut of a cluster: its bounding box, other cells missing.
+RangeMap cutCluster(const RangeMap& map, const CellIndices& cells) {
+    const CellBox box = boundingBox(map, cells);
+    RangeMap cut(box.row_max - box.row_min + 1, box.col_max - box.col_min + 1);
+    for (CellIndex i : cells) cut.at(map.rowOf(i) - box.row_min, map.colOf(i) - box.col_min) = map[i];
+    for (int r = 0; r < cut.rows(); ++r) cut.row_info[r] = map.row_info[box.row_min + r];
+    cut.grid = map.grid;
+    cut.grid.x_origin_mm += box.col_min * map.grid.x_spacing_mm;
+    cut.grid.y_origin_mm = cut.row_info.empty() ? 0.0 : cut.row_info.front().y_mm;
+    return cut;
+}
+
+}  // namespace
+
+Symmetry templateSymmetry(const std::vector<sim::Symmetry>& part_symmetries,
+                          const Eigen::Isometry3d& T_world_part_rest) {
+    Symmetry best;  // none
+    for (const sim::Symmetry& s : part_symmetries) {
+        const Eigen::Vector3d axis = T_world_part_rest.linear() * s.axis;
+        if (std::abs(axis.z()) < std::cos(25.0 * kDegToRad)) continue;  // not vertical at rest
+        Symmetry t;
+        t.axis = axis.z() > 0 ? axis : -axis;
+        t.point = T_world_part_rest.translation();
+        if (s.kind == sim::Symmetry::Kind::kContinuous) {
+            t.kind = Symmetry::Kind::kContinuous;
+            return t;
+        }
+        t.kind = Symmetry::Kind::kCyclic;
+        t.order = s.order;
+        if (best.kind == Symmetry::Kind::kNone || t.order > best.order) best = t;
+    }
+    return best;
+}
+
+PlateFit simulatedPlate(const sim::SensorParams& sensor, const PlateParams& params, uint64_t seed) {
+    const sim::RenderResult empty =
+        sim::render(sim::Scene{}, sim::PartLibrary::standard(), sensor, seed);
+    if (!empty.ok) {
+        PlateFit fit;
+        fit.message = "empty-plate render failed: " + empty.message;
+        return fit;
+    }
+    return fitPlate(toRangeMap(empty.recording), params);
+}
+
+PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorParams& sensor,
+                                  const PlateModel& plate, const SegmentationParams& seg,
+                                  const FaceSearchParams& params, uint64_t seed) {
+    PartTemplatesResult out;
+    sim::PartLibrary library;
+    library.add(part);
+    sim::DropParams drop;
+    drop.parts = 1;
+    drop.placement = "separated";
+    drop.region_x_mm = drop.region_y_mm = 20.0;  // near the centre of the field
+
+    // 1. Resting faces: where world "up" points in the part frame after a drop.
+    std::vector<Face> faces;
+    for (int k = 0; k < params.drops; ++k) {
+        const sim::SceneResult s = sim::generateScene(library, drop, seed + 7919 * k, {part.name});
+        if (!s.settled || s.scene.parts.size() != 1) continue;
+        const Eigen::Isometry3d& T = s.scene.parts.front().T_world_part;
+        const Eigen::Vector3d up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+        auto same = std::find_if(faces.begin(), faces.end(), [&](const Face& f) {
+            return f.up_in_part.dot(up) > std::cos(params.same_face_deg * kDegToRad);
+        });
+        if (same == faces.end()) {
+            faces.push_back({up, {T}});
+        } else {
+            same->poses.push_back(T);
+        }
+    }
+    if (faces.empty()) {
+        out.message = "part '" + part.name + "' never came to rest on the plate";
+        return out;
+    }
+    std::stable_sort(faces.begin(), faces.end(),
+                     [](const Face& a, const Face& b) { return a.poses.size() > b.poses.size(); });
+
+    // 2. One scan per face; the selected cluster is the template.
+    for (const Face& f : faces) {
+        if (static_cast<int>(out.templates.size()) >= params.max_faces) break;
+        if (f.poses.size() < params.min_face_share * params.drops) break;
+        sim::Scene scene;
+        scene.parts.push_back({part.name, f.poses.front()});
+        const sim::RenderResult scan = sim::render(scene, library, sensor, seed + 104729);
+        if (!scan.ok) {
+            out.message = "render of part '" + part.name + "' failed: " + scan.message;
+            return out;
+        }
+        const RangeMap map = toRangeMap(scan.recording);
+        const SegmentationResult s = segment(map, plate, seg);
+        const SegmentedCluster* largest = nullptr;
+        for (const SegmentedCluster& c : s.clusters) {
+            if (c.selected && (!largest || c.cells.size() > largest->cells.size())) largest = &c;
+        }
+        if (!s.ok || !largest) {
+            out.message = "part '" + part.name + "' gave no cluster on one face: " + s.message;
+            return out;
+        }
+        PartTemplate pt;
+        pt.entry.T_template_model = f.poses.front();
+        pt.drops_on_face = static_cast<int>(f.poses.size());
+        pt.entry.tmpl.part = part.name;
+        pt.entry.tmpl.map = cutCluster(map, largest->cells);
+        pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, f.poses.front());
+        pt.entry.face = "face-" + std::to_string(out.templates.size() + 1) + " (" +
+                        std::to_string(f.poses.size()) + "/" + std::to_string(params.drops) +
+                        " drops)";
+        pt.entry.source = "model '" + part.name + "' via the simulated sensor";
+        out.templates.push_back(std::move(pt));
+    }
+    out.ok = true;
+    out.message = std::to_string(out.templates.size()) + " faces of '" + part.name + "' from " +
+                  std::to_string(params.drops) + " drops";
+    return out;
+}
+
+}  // namespace pickcell
