@@ -71,8 +71,9 @@ void oneAlignment(int repeats) {
         cluster.count, templatePoints(tpl).size());
     std::printf("| method | template points | median ms | rounds | error mm | error deg |\n");
     std::printf("|---|---|---|---|---|---|\n");
-    for (int n : {5000, 1500, 1000}) {
+    for (auto [n, boundary] : {std::pair{5000, 0.25}, {5000, 0.0}, {1500, 0.25}, {1000, 0.25}}) {
         params.fine_points = n;
+        params.fine_boundary_fraction = boundary;
         const PreparedTemplate t = prepareTemplate(tpl, params);
         IcpOptions o;
         o.max_iterations = params.icp_max_iterations;
@@ -87,8 +88,9 @@ void oneAlignment(int repeats) {
         double mm, deg;
         error(toWorldPart(s.pose, t.centroid), truth, mm, deg);
         std::printf(
-            "| pickcell grid ICP (Ceres, analytic, 1 block) | %zu | %.2f | %d | %.4f | %.4f |\n",
-            t.fine.size(), median(times), s.iterations, mm, deg);
+            "| pickcell grid ICP (Ceres, analytic, 1 block), boundary share %.2f | %zu | %.2f | %d "
+            "| %.4f | %.4f |\n",
+            boundary, t.fine.size(), median(times), s.iterations, mm, deg);
     }
     // PCL: the same 5 000 template points and the same normals.
     params.fine_points = 5000;
