@@ -75,6 +75,11 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
         }
     }
     out.clusters.assign(clusters.size(), {});
+    std::vector<std::size_t> sizes(clusters.size(), 0);
+    for (CellIndex i : object_cells) {
+        if (owner[i] >= 0) ++sizes[owner[i]];
+    }
+    for (std::size_t k = 0; k < clusters.size(); ++k) out.clusters[k].reserve(sizes[k]);
     for (CellIndex i : object_cells) {
         if (owner[i] >= 0) {
             out.clusters[owner[i]].push_back(i);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <vector>
 
@@ -18,17 +19,32 @@
 namespace pickcell {
 namespace {
 
-double medianMs(int runs, const std::function<void()>& f) {
-    std::vector<double> ms;
+double threadCpuMs() {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double median(std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
+
+// Median wall-clock ms of f over the runs; *cpu_ms gets the median thread CPU ms,
+// which a machine shared with other jobs inflates less than wall time.
+double medianMs(int runs, const std::function<void()>& f, double* cpu_ms) {
+    std::vector<double> wall, cpu;
     for (int i = 0; i < runs; ++i) {
+        const double c0 = threadCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         f();
-        ms.push_back(
+        wall.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
+        cpu.push_back(threadCpuMs() - c0);
     }
-    std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-    return ms[ms.size() / 2];
+    *cpu_ms = median(cpu);
+    return median(wall);
 }
 
 void run(const char* name, const bench::SceneSpec& spec, int runs) {
@@ -42,8 +58,9 @@ void run(const char* name, const bench::SceneSpec& spec, int runs) {
     }
     // Ours: stage medians over the runs.
     std::vector<SegmentationResult> results;
-    const double total =
-        medianMs(runs, [&] { results.push_back(segment(scan, fit.model, params)); });
+    double total_cpu = 0, sor_cpu = 0, ece_cpu = 0;
+    const double total = medianMs(
+        runs, [&] { results.push_back(segment(scan, fit.model, params)); }, &total_cpu);
     auto stage = [&](double StageTimings::*field) {
         std::vector<double> v;
         for (const auto& r : results) v.push_back(r.ms.*field);
@@ -58,25 +75,32 @@ void run(const char* name, const bench::SceneSpec& spec, int runs) {
     const auto cloud = toPcl(scan, objects.object_cells).makeShared();
     pcl::PointCloud<pcl::PointXYZ>::Ptr filtered(new pcl::PointCloud<pcl::PointXYZ>);
     const int pcl_runs = std::max(1, runs / 3);
-    const double pcl_sor = medianMs(pcl_runs, [&] {
-        pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-        sor.setInputCloud(cloud);
-        sor.setMeanK(params.filter.neighbours);
-        sor.setStddevMulThresh(params.filter.alpha);
-        sor.filter(*filtered);
-    });
+    const double pcl_sor = medianMs(
+        pcl_runs,
+        [&] {
+            pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+            sor.setInputCloud(cloud);
+            sor.setMeanK(params.filter.neighbours);
+            sor.setStddevMulThresh(params.filter.alpha);
+            sor.filter(*filtered);
+        },
+        &sor_cpu);
     std::vector<pcl::PointIndices> pcl_clusters;
-    const double pcl_ece = medianMs(pcl_runs, [&] {
-        pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
-        tree->setInputCloud(filtered);
-        pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
-        ece.setClusterTolerance(params.clustering.distance_mm);
-        ece.setMinClusterSize(params.clustering.min_points);
-        ece.setSearchMethod(tree);
-        ece.setInputCloud(filtered);
-        pcl_clusters.clear();
-        ece.extract(pcl_clusters);
-    });
+    const double pcl_ece = medianMs(
+        pcl_runs,
+        [&] {
+            pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
+                new pcl::search::KdTree<pcl::PointXYZ>(false));
+            tree->setInputCloud(filtered);
+            pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
+            ece.setClusterTolerance(params.clustering.distance_mm);
+            ece.setMinClusterSize(params.clustering.min_points);
+            ece.setSearchMethod(tree);
+            ece.setInputCloud(filtered);
+            pcl_clusters.clear();
+            ece.extract(pcl_clusters);
+        },
+        &ece_cpu);
 
     std::printf("\n%s: %d x %d map, %d valid, %d object points, %d parts\n", name, scan.rows(),
                 scan.cols(), res.counts.valid_cells, res.counts.object_cells, spec.parts);
@@ -94,6 +118,8 @@ void run(const char* name, const bench::SceneSpec& spec, int runs) {
     std::printf("| selection | %.2f | - | - |\n", stage(&StageTimings::selection));
     std::printf("| **total** | **%.2f** | **%.1f** | **%.1fx** |\n", total, pcl_sor + pcl_ece,
                 (pcl_sor + pcl_ece) / total);
+    std::printf("| total, thread CPU time | %.2f | %.1f | %.1fx |\n", total_cpu, sor_cpu + ece_cpu,
+                (sor_cpu + ece_cpu) / total_cpu);
 }
 
 }  // namespace
