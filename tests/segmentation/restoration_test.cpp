@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
+#include "segmentation/clustering.h"
 #include "test_maps.h"
 
 namespace pickcell {
@@ -93,6 +95,91 @@ TEST_F(RestorationTest, ClusterCellsNeverChangeOwner) {
     off.enabled = false;
     EXPECT_EQ(restoreClusters(map, object, {left, right}, metric, off).clusters[0], left);
 }
+
+// The rule of restoration.h applied literally: every step looks at every unowned
+// cell and all its 8-neighbours.
+std::vector<int32_t> bruteForceOwners(const RangeMap& map, const CellIndices& object,
+                                      const std::vector<CellIndices>& clusters,
+                                      const ClusteringParams& metric, int max_steps) {
+    std::vector<int32_t> owner(map.size(), -2);
+    for (CellIndex i : object) owner[i] = -1;
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        for (CellIndex i : clusters[k]) owner[i] = static_cast<int32_t>(k);
+    }
+    const float d2 = static_cast<float>(metric.distance_mm * metric.distance_mm);
+    for (int step = 0; step < max_steps; ++step) {
+        std::vector<int32_t> next = owner;
+        bool joined = false;
+        for (CellIndex u : object) {
+            if (owner[u] != -1) continue;
+            float best = std::numeric_limits<float>::infinity();
+            int32_t who = -1;
+            for (int dr = -1; dr <= 1; ++dr) {
+                for (int dc = -1; dc <= 1; ++dc) {
+                    const int r = map.rowOf(u) + dr, c = map.colOf(u) + dc;
+                    if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= map.rows() ||
+                        c >= map.cols()) {
+                        continue;
+                    }
+                    const CellIndex v = map.index(r, c);
+                    if (owner[v] < 0) continue;
+                    const float dv = clusterDistance2(map[u], map[v], metric);
+                    if (dv < d2 && (dv < best || (dv == best && owner[v] < who))) {
+                        best = dv;
+                        who = owner[v];
+                    }
+                }
+            }
+            if (who >= 0) {
+                next[u] = who;
+                joined = true;
+            }
+        }
+        owner.swap(next);
+        if (!joined) break;
+    }
+    return owner;
+}
+
+class RestorationRandomTest : public ::testing::TestWithParam<uint32_t> {};
+
+// Random grids: every valid cell is an object cell, every 3rd cell of a few
+// clusters (the "filtered" ones) seeds; the fast frontier version must equal the
+// literal rule, cell by cell.
+TEST_P(RestorationRandomTest, MatchesLiteralRule) {
+    test::RandomGridSpec spec;
+    spec.seed = GetParam();
+    spec.hole_ratio = 0.2;
+    const RangeMap map = test::randomGrid(spec);
+    const CellIndices object = validCells(map);
+    ClusteringParams metric;
+    metric.distance_mm = 0.3;
+    metric.min_points = 3;
+    CellIndices seeds;
+    for (std::size_t i = 0; i < object.size(); i += 3) seeds.push_back(object[i]);
+    const Clustering clusters = euclideanClusters(map, seeds, metric);
+    ASSERT_GT(clusters.clusters.size(), 2u);
+    for (int max_steps : {1, 3, 50}) {
+        RestorationParams params;
+        params.max_steps = max_steps;
+        const Restoration r = restoreClusters(map, object, clusters.clusters, metric, params);
+        const std::vector<int32_t> want =
+            bruteForceOwners(map, object, clusters.clusters, metric, max_steps);
+        std::vector<int32_t> got(map.size(), -1);
+        for (std::size_t k = 0; k < r.clusters.size(); ++k) {
+            for (CellIndex i : r.clusters[k]) got[i] = static_cast<int32_t>(k);
+        }
+        int regained = 0;
+        for (CellIndex i : object) {
+            EXPECT_EQ(got[i], std::max(want[i], -1)) << "cell " << i << " steps " << max_steps;
+            regained += want[i] >= 0;
+        }
+        for (const CellIndices& c : clusters.clusters) regained -= static_cast<int>(c.size());
+        EXPECT_EQ(r.regained, regained);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, RestorationRandomTest, ::testing::Values(1u, 2u, 3u, 4u));
 
 }  // namespace
 }  // namespace pickcell
