@@ -81,8 +81,6 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     };
     // The query is its own nearest point (distance 0), so the k nearest others are
     // the k + 1 nearest of the window minus one zero: same sum, no special case.
-    // The query is its own nearest point (distance 0), so the k nearest others are
-    // the k + 1 nearest of the window minus one zero: same sum, no special case.
     //
     // Proof of a window: if >= k + 1 of its points lie within `reach` = min(outside
     // bound, limit), they include the k + 1 nearest of the whole set (every point
