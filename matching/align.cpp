@@ -77,6 +77,8 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     p.points = templatePoints(t);
     p.symmetry = t.symmetry;
     p.min_overlap_percent = t.min_overlap_percent.value_or(params.min_overlap_percent);
+    const double cell_mm2 = std::abs(t.map.grid.x_spacing_mm * t.map.grid.y_spacing_mm);
+    p.footprint_mm2 = cell_mm2 * countValid(t.map);
     if (p.points.empty()) return p;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
@@ -180,6 +182,18 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
     if (t.fine.empty() || !cluster.ok) {
         out.message = t.fine.empty() ? "template has no points" : "cluster view is not usable";
         return out;
+    }
+    // Any pose: N_A <= min(|T|, |C|) and W*H - N_NaN = |T u C| >= max(|T|, |C|), so
+    // OF (3) <= 100 min/max of the footprint areas. A pair this bound puts below
+    // the threshold (less a 5-point allowance for sampling) cannot be a
+    // candidate and is not aligned: most pairs of a database of different sizes.
+    if (t.footprint_mm2 > 0 && cluster.footprint_mm2 > 0) {
+        const double bound = 100.0 * std::min(t.footprint_mm2, cluster.footprint_mm2) /
+                             std::max(t.footprint_mm2, cluster.footprint_mm2);
+        if (bound < t.min_overlap_percent - 5.0) {
+            out.message = "footprint areas bound OF to " + std::to_string(bound) + " %";
+            return out;
+        }
     }
     IcpOptions coarse_opt;
     coarse_opt.max_iterations = params.coarse_icp_iterations;

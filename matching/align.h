@@ -25,6 +25,7 @@ struct PreparedTemplate {
     std::vector<Eigen::Vector3d> coarse, coarse_icp, fine;
     Symmetry symmetry;
     double min_overlap_percent = 70.0;  // the template's OF threshold
+    double footprint_mm2 = 0.0;         // area of its organised cells (0: unknown, no map grid)
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 

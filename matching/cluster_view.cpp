@@ -118,6 +118,7 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     v.projection.dx_mm = depth / std::abs(v.projection.ax);
     v.projection.dy_mm = depth / std::abs(v.projection.ay);
     v.projection.cell_mm = 0.5 * (v.projection.dx_mm + v.projection.dy_mm);
+    if (!v.projection.pinhole) v.footprint_mm2 = n * v.projection.dx_mm * v.projection.dy_mm;
 
     const int margin = static_cast<int>(std::ceil(params.crop_margin_mm / v.projection.cell_mm));
     v.row0 = std::max(0, box.row_min - margin);

@@ -40,8 +40,9 @@ struct ClusterView {
     GridProjection projection;
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-    std::size_t count = 0;  // cluster cells
-    double top_z = 0.0;     // highest z of the cluster, mm
+    std::size_t count = 0;       // cluster cells
+    double top_z = 0.0;          // highest z of the cluster, mm
+    double footprint_mm2 = 0.0;  // area of its cells (height maps; 0 for a camera cloud)
 
     bool valid(int i) const { return !std::isnan(points[i].z()); }
     // Window index of the cell (row, col) in scene coordinates, -1 outside the window.

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 
 #include "matching/align.h"
 #include "matching/match.h"
@@ -23,6 +24,9 @@ namespace {
 double ms(Clock::time_point a) {
     return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
 }
+// Process CPU time, ms: on a shared machine wall time also counts other
+// processes' turns; CPU time counts only this work (summed over threads).
+double cpuMs() { return 1000.0 * std::clock() / CLOCKS_PER_SEC; }
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
@@ -69,8 +73,10 @@ void oneAlignment(int repeats) {
     std::printf(
         "\n1. one alignment: cluster %zu cells, template %zu points, start 3°/1.5°/1 mm off\n",
         cluster.count, templatePoints(tpl).size());
-    std::printf("| method | template points | median ms | rounds | error mm | error deg |\n");
-    std::printf("|---|---|---|---|---|---|\n");
+    std::printf(
+        "| method | template points | median wall ms | median CPU ms | rounds | error mm | error "
+        "deg |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
     for (auto [n, boundary] : {std::pair{5000, 0.25}, {5000, 0.0}, {1500, 0.25}, {1000, 0.25}}) {
         params.fine_points = n;
         params.fine_boundary_fraction = boundary;
@@ -78,19 +84,22 @@ void oneAlignment(int repeats) {
         IcpOptions o;
         o.max_iterations = params.icp_max_iterations;
         const CentredPose init{Eigen::Quaterniond(start.linear()), start * t.centroid};
-        std::vector<double> times;
+        std::vector<double> times, cpu;
         IcpSummary s;
         for (int k = 0; k < repeats; ++k) {
             const auto a = Clock::now();
+            const double c0 = cpuMs();
             s = alignIcp(t.fine, cluster, init, o);
             times.push_back(ms(a));
+            cpu.push_back(cpuMs() - c0);
         }
         double mm, deg;
         error(toWorldPart(s.pose, t.centroid), truth, mm, deg);
         std::printf(
-            "| pickcell grid ICP (Ceres, analytic, 1 block), boundary share %.2f | %zu | %.2f | %d "
-            "| %.4f | %.4f |\n",
-            boundary, t.fine.size(), median(times), s.iterations, mm, deg);
+            "| pickcell grid ICP (Ceres, analytic, 1 block), boundary share %.2f | %zu | %.2f | "
+            "%.2f "
+            "| %d | %.4f | %.4f |\n",
+            boundary, t.fine.size(), median(times), median(cpu), s.iterations, mm, deg);
     }
     // PCL: the same 5 000 template points and the same normals.
     params.fine_points = 5000;
@@ -105,11 +114,12 @@ void oneAlignment(int repeats) {
     const pcl::PointCloud<pcl::PointNormal>::Ptr target(
         new pcl::PointCloud<pcl::PointNormal>(withNormals(cluster)));
     const pcl::PointCloud<pcl::PointNormal>::Ptr source(new pcl::PointCloud<pcl::PointNormal>(src));
-    std::vector<double> times;
+    std::vector<double> times, cpu;
     Eigen::Matrix4f result = Eigen::Matrix4f::Identity();
     int iterations = 0;
     for (int k = 0; k < std::max(3, repeats / 4); ++k) {
         const auto a = Clock::now();
+        const double c0 = cpuMs();
         pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
         icp.setInputSource(source);
         icp.setInputTarget(target);
@@ -120,6 +130,7 @@ void oneAlignment(int repeats) {
         pcl::PointCloud<pcl::PointNormal> aligned;
         icp.align(aligned, start.matrix().cast<float>());
         times.push_back(ms(a));
+        cpu.push_back(cpuMs() - c0);
         result = icp.getFinalTransformation();
         iterations = icp.hasConverged() ? 1 : 0;
     }
@@ -127,9 +138,9 @@ void oneAlignment(int repeats) {
     double mm, deg;
     error(T, truth, mm, deg);
     std::printf(
-        "| pcl::IterativeClosestPointWithNormals (kd-tree build included) | %zu | %.2f | %s | %.4f "
-        "| %.4f |\n",
-        source->size(), median(times), iterations ? "conv." : "not conv.", mm, deg);
+        "| pcl::IterativeClosestPointWithNormals (kd-tree build included) | %zu | %.2f | %.2f | %s "
+        "| %.4f | %.4f |\n",
+        source->size(), median(times), median(cpu), iterations ? "conv." : "not conv.", mm, deg);
 }
 
 void paperWorkload(int repeats) {
@@ -156,18 +167,20 @@ void paperWorkload(int repeats) {
     std::printf(
         "\n2. paper workload: 13 clusters x 8 templates = 104 alignments, no initial guess\n");
     std::printf(
-        "| threads | median ms | ms per alignment x threads | correct | median err mm | median err "
-        "deg |\n");
-    std::printf("|---|---|---|---|---|---|\n");
+        "| threads | median wall ms | median CPU ms | CPU ms per alignment | correct | median err "
+        "mm | median err deg |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
     for (int threads : {1, 2}) {
         MatchingParams params;
         params.threads = threads;
-        std::vector<double> times;
+        std::vector<double> times, cpu;
         MatchResult r;
         for (int k = 0; k < repeats; ++k) {
             const auto a = Clock::now();
+            const double c0 = cpuMs();
             r = matchClusters(scene.map, scene.clusters, templates, params);
             times.push_back(ms(a));
+            cpu.push_back(cpuMs() - c0);
         }
         int correct = 0;
         std::vector<double> mm, deg;
@@ -181,8 +194,8 @@ void paperWorkload(int repeats) {
             error(m.pick.T_world_part, placed[c].T_world_part, e_mm, e_deg);
             mm.push_back(e_mm), deg.push_back(e_deg);
         }
-        std::printf("| %d | %.1f | %.2f | %d / 13 | %.4f | %.4f |\n", threads, median(times),
-                    median(times) * threads / 104.0, correct, mm.empty() ? NAN : median(mm),
+        std::printf("| %d | %.1f | %.1f | %.2f | %d / 13 | %.4f | %.4f |\n", threads, median(times),
+                    median(cpu), median(cpu) / 104.0, correct, mm.empty() ? NAN : median(mm),
                     deg.empty() ? NAN : median(deg));
     }
 }
