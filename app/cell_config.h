@@ -17,6 +17,7 @@ struct CellConfig {
     ClusteringParams clustering;
     SelectionParams selection;
     RestorationParams restoration;
+    ConvexityParams convexity;
     MatchingParams matching;
     RobotParams robot;
     OutputParams outputs;
@@ -30,6 +31,7 @@ struct CellConfig {
         f("clustering", clustering);
         f("selection", selection);
         f("restoration", restoration);
+        f("convexity", convexity);
         f("matching", matching);
         f("robot", robot);
         f("outputs", outputs);

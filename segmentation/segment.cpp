@@ -4,6 +4,7 @@
 
 #include "core/params.h"
 #include "segmentation/clustering.h"
+#include "segmentation/convexity.h"
 #include "segmentation/restoration.h"
 
 namespace pickcell {
@@ -36,7 +37,8 @@ bool isValid(const SegmentationParams& p, std::string* error) {
     return sectionValid("plate", p.plate, error) && sectionValid("filter", p.filter, error) &&
            sectionValid("clustering", p.clustering, error) &&
            sectionValid("selection", p.selection, error) &&
-           sectionValid("restoration", p.restoration, error);
+           sectionValid("restoration", p.restoration, error) &&
+           sectionValid("convexity", p.convexity, error);
 }
 
 SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
@@ -72,6 +74,14 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
 
     Clustering clustering = euclideanClusters(scan, filtered.kept, params.clustering);
     out.ms.clustering = watch.lap();
+    if (params.convexity.enabled) {
+        ConvexSplit split =
+            splitByConvexity(scan, clustering.clusters, params.clustering, params.convexity);
+        clustering.clusters = std::move(split.clusters);
+        clustering.noise_points += split.dropped_points;
+        out.counts.convexity_cuts = split.cut_edges;
+    }
+    out.ms.convexity = watch.lap();
     out.counts.clusters = static_cast<int>(clustering.clusters.size());
     out.counts.noise_clusters = clustering.noise_clusters;
     out.counts.noise_points = clustering.noise_points;

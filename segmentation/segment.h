@@ -1,7 +1,7 @@
 #pragma once
 // The whole segmentation block (method.md §2-3): plate subtraction, statistical
-// filter, Euclidean clustering, restoration, occlusion selection on the restored
-// clusters (segment.cpp says why restoration comes first).
+// filter, Euclidean clustering, optional convexity split, restoration, occlusion
+// selection on the restored clusters (segment.cpp says why restoration comes first).
 #include <string>
 #include <vector>
 
@@ -19,6 +19,7 @@ struct SegmentationParams {
     ClusteringParams clustering;
     SelectionParams selection;
     RestorationParams restoration;
+    ConvexityParams convexity;  // after clustering, before restoration; off by default
 };
 
 // The first invalid field of any stage, named with its section.
@@ -35,13 +36,15 @@ struct SegmentedCluster {
 };
 
 struct StageTimings {  // wall-clock ms
-    double plate = 0, filter = 0, clustering = 0, selection = 0, restoration = 0, total = 0;
+    double plate = 0, filter = 0, clustering = 0, convexity = 0, selection = 0, restoration = 0,
+           total = 0;
 };
 
 struct SegmentationCounts {
     int valid_cells = 0, plate_cells = 0, object_cells = 0;
     int filtered_out = 0, isolated = 0;
     int clusters = 0, noise_clusters = 0, noise_points = 0;
+    int convexity_cuts = 0;  // concave edges cut (convexity split enabled)
     int selected = 0, occluded = 0;
     int regained = 0, unclaimed = 0;
 };

@@ -116,4 +116,23 @@ struct RestorationParams {
     }
 };
 
+// `convexity`: split clusters along concave creases (seed 002, local convexity on
+// the grid graph), so touching parts that the distance alone merges separate.
+struct ConvexityParams {
+    bool enabled = false;
+    double max_angle_deg = 15.0;  // normals closer than this never cut (noise)
+    int normal_step = 2;          // cells either side used to estimate a normal
+
+    template <class V>
+    void visit(V& v) {
+        v.flag("enabled", enabled, "split clusters along concave creases (touching parts)");
+        v.number("max_angle_deg", max_angle_deg,
+                 "a concave edge cuts only if its normals differ by more than this", 0.0, 90.0,
+                 "deg");
+        v.number("normal_step", normal_step,
+                 "normals from the cells this far on either side (larger = smoother)", 1, 20,
+                 "cells");
+    }
+};
+
 }  // namespace pickcell

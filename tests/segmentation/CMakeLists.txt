@@ -1,4 +1,4 @@
-foreach(name grid_bounds plate statistical_filter clustering selection restoration segment
+foreach(name convexity grid_bounds plate statistical_filter clustering selection restoration segment
         sick_blob)
     pickcell_add_test(${name}_test.cpp pickcell_segmentation)
 endforeach()
