@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
 
     std::vector<Command> commands = {
         addDemoCommand(app),
-        addPendingCommand(app, "sim", "Simulated profile camera: render scenes, serve GigE Vision"),
+        addSimCommand(app),
         addScanCommand(app),
         addPendingCommand(app, "cycle", "Run one pick cycle: acquire, segment, match, rank"),
         addPendingCommand(app, "serve", "Cell server for a robot or PLC (TCP line protocol)"),

@@ -24,6 +24,7 @@ Command addConfigCommand(CLI::App& app);
 Command addExportCommand(CLI::App& app);
 Command addDemoCommand(CLI::App& app);
 Command addScanCommand(CLI::App& app);
+Command addSimCommand(CLI::App& app);
 Command addHistoryCommand(CLI::App& app);
 // A subcommand that a later module provides; running it says so and exits 3.
 Command addPendingCommand(CLI::App& app, const std::string& name, const std::string& what);
