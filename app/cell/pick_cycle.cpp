@@ -174,7 +174,8 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                          {"cluster", selected_index[p.cluster]},
                          {"overlap_percent", round4(rp.overlap_percent)},
                          {"error_mm", round4(rp.error_mm)},
-                         {"d_xy_mm", round4(p.d_xy_mm)},
+                         {"d_xy_mm", round4(std::hypot(rp.T_robot_part.translation().x(),
+                                                       rp.T_robot_part.translation().y()))},
                          {"T_world_template", poseJson(p.T_world_part)},
                          {"T_world_part", poseJson(outcome.T_world_model[i])},
                          {"T_robot_part", poseJson(rp.T_robot_part)},
@@ -212,16 +213,15 @@ std::string pickTable(const CycleOutcome& outcome) {
                   "id", "part", "template", "OF%", "EF mm", "T_x", "T_y", "T_z", "D_xy", "roll",
                   "pitch", "yaw", "grasps");
     out += line;
-    for (std::size_t i = 0; i < outcome.report.picks.size(); ++i) {
-        const RobotPick& rp = outcome.report.picks[i];
-        const Pick& p = outcome.matching.picks[i];
+    for (const RobotPick& rp : outcome.report.picks) {
         const Eigen::Vector3d t = rp.T_robot_part.translation();
         const Eigen::Vector3d rpy = rollPitchYaw(rp.T_robot_part.rotation()) * kRadToDeg;
+        const double d_xy = std::hypot(t.x(), t.y());  // D_xy of the pose in the table
         std::snprintf(line, sizeof line,
                       "%3d %-14.14s %-16.16s %6.1f %6.3f %9.3f %9.3f %9.3f %8.3f %7.2f %7.2f "
                       "%7.2f %zu\n",
                       rp.id, rp.part.c_str(), rp.template_id.c_str(), rp.overlap_percent,
-                      rp.error_mm, t.x(), t.y(), t.z(), p.d_xy_mm, rpy[0], rpy[1], rpy[2],
+                      rp.error_mm, t.x(), t.y(), t.z(), d_xy, rpy[0], rpy[1], rpy[2],
                       rp.T_robot_grasps.size());
         out += line;
     }

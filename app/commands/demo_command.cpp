@@ -108,6 +108,7 @@ Command addDemoCommand(CLI::App& app) {
         acq.roi_width = truth_scan.recording.cols;
         acq.profiles_per_scan = truth_scan.recording.rows;
         acq.profile_rate_hz = 20000.0;
+        acq.exposure_us = 40.0;
         ProfileCamera camera(acq);
         const CameraStatus status = camera.open();
         if (!status.ok()) throw Error("demo: camera: " + status.message);
@@ -131,9 +132,10 @@ Command addDemoCommand(CLI::App& app) {
         std::printf("pickcell demo: %zu parts dropped (seed %llu), %zu templates of %zu parts\n",
                     scene.scene.parts.size(), static_cast<unsigned long long>(opt->seed),
                     db.entries().size(), library.names().size());
-        std::printf("scan over GigE Vision: %d x %d, %d blocks, %d incomplete, %.0f ms\n",
-                    map.cols(), map.rows(), scan.stats.blocks, scan.stats.incomplete_buffers,
-                    acquire_ms);
+        std::printf("scan over GigE Vision: %d x %d, %d blocks, complete after %d attempt(s) "
+                    "(%d incomplete buffers re-requested), %.0f ms\n",
+                    map.cols(), map.rows(), scan.stats.blocks, scan.stats.attempts,
+                    scan.stats.incomplete_buffers, acquire_ms);
         std::printf("segmentation: %d clusters, %d selected, %d occluded\n\n",
                     cycle.segmentation.counts.clusters, cycle.segmentation.counts.selected,
                     cycle.segmentation.counts.occluded);

@@ -10,12 +10,14 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <csignal>
 
 #include "app/commands/command.h"
 #include "core/error.h"
 #include "core/recording.h"
 #include "sim/physics.h"
 #include "sim/render.h"
+#include "simcam/serve.h"
 
 namespace pickcell {
 namespace {
@@ -99,6 +101,53 @@ int runRender(const RenderOptions& o) {
     return kExitOk;
 }
 
+struct ServeOptions {
+    RenderOptions scene;                  // what to render when no recording is given
+    std::vector<std::string> recordings;  // serve these instead, in turn
+    std::string address = "127.0.0.1";
+    std::string serial = "SIM0001";
+};
+
+// `sim serve`: the simulated camera as a GigE Vision device until SIGTERM.
+int runServe(const ServeOptions& o) {
+    // Block the stop signals before any thread exists (rendering starts TBB
+    // workers), so SIGTERM reaches serveUntilSignal's wait and nothing else.
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGTERM);
+    sigaddset(&stop, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &stop, nullptr);
+
+    std::vector<Recording> scans;
+    for (const std::string& dir : o.recordings) scans.push_back(loadRecording(dir));
+    if (scans.empty()) {
+        sim::PartLibrary library = sim::PartLibrary::standard();
+        sim::Scene scene;
+        if (!o.scene.scene_file.empty()) {
+            scene = sim::loadScene(o.scene.scene_file);
+            for (const auto& [name, path] : scene.mesh_files) library.add(sim::loadPart(name, path));
+        } else {
+            sim::DropParams drop;
+            drop.parts = o.scene.parts;
+            scene = sim::generateScene(library, drop, o.scene.seed).scene;
+        }
+        const sim::RenderResult r = sim::render(scene, library, sim::SensorParams{}, o.scene.seed);
+        if (!r.ok) {
+            spdlog::error("sim serve: {}", r.message);
+            return kExitFailure;
+        }
+        scans.push_back(r.recording);
+    }
+    SimCameraParams params;
+    params.address = o.address;
+    params.serial = o.serial;
+    params.encoder_resolution_mm = sim::SensorParams{}.encoder_mm_per_tick;
+    params = simCameraParamsFor(scans.front(), params);
+    const int served = serveUntilSignal(params, recordingSource(std::move(scans)), std::cout);
+    spdlog::info("sim serve: stopped after {} scans", served);
+    return kExitOk;
+}
+
 }  // namespace
 
 Command addSimCommand(CLI::App& app) {
@@ -123,8 +172,23 @@ Command addSimCommand(CLI::App& app) {
     render->add_flag("--preview", opt->preview, "Also write preview.png (false-colour heights)");
     render->add_option("--profiles", opt->profiles, "Profiles per scan (default 1280)");
     render->add_option("--columns", opt->columns, "Columns per profile (default 1280)");
-    cmd.run = [opt, render]() -> int {
+    auto serve_opt = std::make_shared<ServeOptions>();
+    CLI::App* serve = cmd.parser->add_subcommand(
+        "serve", "Serve a simulated scene (or recordings) as a GigE Vision profile camera");
+    serve->add_option("--seed", serve_opt->scene.seed, "Seed of the dropped scene")
+        ->capture_default_str();
+    serve->add_option("--parts", serve_opt->scene.parts, "Parts to drop")->capture_default_str();
+    serve->add_option("--scene", serve_opt->scene.scene_file, "Serve this scene.yaml")
+        ->check(CLI::ExistingFile);
+    serve->add_option("--recording", serve_opt->recordings, "Serve these recordings in turn")
+        ->check(CLI::ExistingDirectory);
+    serve->add_option("--address", serve_opt->address, "Loopback address to serve on")
+        ->capture_default_str();
+    serve->add_option("--serial", serve_opt->serial, "Device serial number (<= 15 chars)")
+        ->capture_default_str();
+    cmd.run = [opt, render, serve, serve_opt]() -> int {
         if (render->parsed()) return runRender(*opt);
+        if (serve->parsed()) return runServe(*serve_opt);
         return kExitUsage;
     };
     return cmd;

@@ -4,3 +4,8 @@ add_dependencies(cli_test pickcell)
 pickcell_add_test(cell_server_test.cpp pickcell_server)
 target_link_libraries(cell_server_test PRIVATE nlohmann_json::nlohmann_json)
 pickcell_add_test(cycle_history_test.cpp pickcell_server)
+# Runs `pickcell demo` (GigE Vision on loopback) inside its own network namespace.
+pickcell_add_test(demo_test.cpp pickcell_core)
+target_sources(demo_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
+target_link_libraries(demo_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(demo_test pickcell)

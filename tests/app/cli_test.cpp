@@ -60,10 +60,13 @@ TEST_F(Cli, ExportsARealPcdToPly) {
 }
 
 TEST_F(Cli, ExportsARecordingAndASickHeightMap) {
-    ASSERT_EQ(pickcell("demo --out " + path("demo")).exit_code, 0);
-    const CliRun a = pickcell("export " + path("demo/recording") + " -o " + path("rec.pcd"));
+    const CliRun sim = pickcell("sim render --seed 3 --parts 2 --profiles 200 --columns 300 --out " +
+                                path("rec"));
+    ASSERT_EQ(sim.exit_code, 0) << sim.output;
+    const CliRun a = pickcell("export " + path("rec") + " -o " + path("rec.pcd"));
     ASSERT_EQ(a.exit_code, 0) << a.output;
-    EXPECT_EQ(loadOrganisedPcd(path("rec.pcd")).cols(), 360);
+    EXPECT_EQ(loadOrganisedPcd(path("rec.pcd")).cols(), 300);
+    EXPECT_EQ(loadOrganisedPcd(path("rec.pcd")).rows(), 200);
     const CliRun b = pickcell("export " + kData + "/sick_blob_features/image.json -o " + path("b.ply"));
     ASSERT_EQ(b.exit_code, 0) << b.output;
     EXPECT_NE(b.output.find("464786 valid points"), std::string::npos) << b.output;
