@@ -28,6 +28,20 @@ acquisition:
   block_timeout_ms: 500
   # consecutive timeouts before the camera is lost ([1, 100])
   max_timeouts: 3
+  # tries per scan; a scan with a lost or incomplete block is re-requested ([1, 10])
+  scan_attempts: 2
+  # stream buffers of one block each ([2, 1024])
+  stream_buffers: 16
+  # fixed stream socket buffer ([65536, 1073741824] bytes)
+  socket_buffer_bytes: 4194304
+  # encoder: y from per-profile encoder counts; constant: speed x time (encoder | constant)
+  y_source: encoder
+  # encoder resolution, 0 = the camera's EncoderResolution ([-1000, 1000] mm/count)
+  encoder_resolution_mm: 0
+  # stage speed for y_source: constant ([-10000, 10000] mm/s)
+  stage_speed_mm_s: 100
+  # y shift added to the camera's stage origin ([-100000, 100000] mm)
+  y_offset_mm: 0
 
 plate:
   # zmax: paper's z_max threshold; plane: robust fitted plane (zmax | plane)
@@ -36,6 +50,12 @@ plate:
   margin_mm: 0.5
   # plane fit: largest residual of an inlier ([0.001, 10] mm)
   inlier_mm: 0.29999999999999999
+  # plane fit: RANSAC hypotheses ([1, 100000])
+  ransac_iterations: 200
+  # plane fit: seed of the RANSAC sampler (runs are reproducible) ([0, 2147483647])
+  seed: 1
+  # plane fit: the fit fails if fewer valid cells than this share are inliers ([0, 1])
+  min_inlier_ratio: 0.5
 
 filter:
   # run the statistical filter (true | false)
@@ -43,9 +63,13 @@ filter:
   # n nearest neighbours for the mean distance ([1, 200] points)
   neighbours: 20
   # keep points with d_mean <= mu + alpha * sigma ([0, 100])
-  alpha: 0.050000000000000003
+  alpha: 1
   # bins of the d_mean histogram ([8, 65536])
-  histogram_bins: 256
+  histogram_bins: 1024
+  # mu of the d_mean histogram: peak (mode) or min (lowest d_mean) (peak | min)
+  mu: peak
+  # points without n neighbours within this distance are isolated and removed ([0.001, 1000] mm)
+  max_search_mm: 5
 
 clustering:
   # d_ThE: points closer than this join one cluster ([0.001, 1000] mm)
@@ -64,6 +88,24 @@ selection:
   enabled: true
   # points each cluster needs in the overlap region to be compared ([1, 1000000] points)
   min_overlap_points: 1
+  # the lower cluster is occluded only if its mean z in the overlap is lower by more ([0, 1000] mm)
+  min_height_mm: 0.5
+  # cells added on every side of the box overlap before comparing heights (0 = paper; > 0 also catches a part lying wholly inside another's box) ([0, 1000] cells)
+  overlap_margin: 3
+
+restoration:
+  # give selected clusters back their unfiltered cells (true | false)
+  enabled: true
+  # growth steps from the filtered cluster, one ring of grid neighbours each ([1, 100000] steps)
+  max_steps: 50
+
+convexity:
+  # split clusters along concave creases (touching parts) (true | false)
+  enabled: false
+  # a concave edge cuts only if its normals differ by more than this ([0, 90] deg)
+  max_angle_deg: 15
+  # normals from the cells this far on either side (larger = smoother) ([1, 20] cells)
+  normal_step: 2
 
 matching:
   # OF a template needs to be a candidate ([0, 100] %)
@@ -74,6 +116,40 @@ matching:
   threads: 0
   # order of the picks (highest | best)
   pick_order: highest
+  # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
+  coarse_method: yaw_sweep
+  # spacing of the yaw hypotheses ([1, 90] deg)
+  yaw_step_deg: 15
+  # hypotheses refined by a short ICP ([1, 64])
+  coarse_candidates: 3
+  # template points scoring each hypothesis ([16, 100000] points)
+  coarse_points: 256
+  # template points of the short ICP per candidate ([16, 100000] points)
+  coarse_icp_points: 300
+  # rounds of the short ICP ([1, 100])
+  coarse_icp_iterations: 6
+  # skip the fine ICP if the coarse OF is this far below the threshold ([0, 100] %)
+  coarse_reject_margin_percent: 15
+  # template points used by the fine ICP ([16, 1000000] points)
+  fine_points: 1500
+  # share of the fine points taken on the template's footprint boundary ([0, 1])
+  fine_boundary_fraction: 0.25
+  # association + solve rounds ([1, 1000])
+  icp_max_iterations: 20
+  # correspondence gate of the first ICP round ([0.01, 1000] mm)
+  icp_distance_start_mm: 4
+  # floor of the correspondence gate ([0.001, 1000] mm)
+  icp_distance_end_mm: 0.5
+  # gate factor per ICP round ([0.1, 1])
+  icp_distance_shrink: 0.69999999999999996
+  # converged when the translation update is below this ([0, 1] mm)
+  icp_translation_tol_mm: 0.002
+  # converged when the rotation update is below this ([0, 1] deg)
+  icp_rotation_tol_deg: 0.0050000000000000001
+  # cluster normals from neighbours this many cells away ([1, 10] cells)
+  normal_span_cells: 2
+  # cluster window margin around its cells ([0, 1000] mm)
+  crop_margin_mm: 5
 
 robot:
   # address the cell server listens on
