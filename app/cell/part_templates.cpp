@@ -15,7 +15,8 @@ struct Face {
     std::vector<Eigen::Isometry3d> poses;
 };
 
-// The organised cut of a cluster: its bounding box, other cells missing.
+}  // namespace
+
 RangeMap cutCluster(const RangeMap& map, const CellIndices& cells) {
     const CellBox box = boundingBox(map, cells);
     RangeMap cut(box.row_max - box.row_min + 1, box.col_max - box.col_min + 1);
@@ -26,8 +27,6 @@ RangeMap cutCluster(const RangeMap& map, const CellIndices& cells) {
     cut.grid.y_origin_mm = cut.row_info.empty() ? 0.0 : cut.row_info.front().y_mm;
     return cut;
 }
-
-}  // namespace
 
 Symmetry templateSymmetry(const std::vector<sim::Symmetry>& part_symmetries,
                           const Eigen::Isometry3d& T_world_part_rest) {

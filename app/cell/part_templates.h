@@ -46,6 +46,9 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
 Symmetry templateSymmetry(const std::vector<sim::Symmetry>& part_symmetries,
                           const Eigen::Isometry3d& T_world_part_rest);
 
+// The organised cut of a cluster: its bounding box of the map, other cells missing.
+RangeMap cutCluster(const RangeMap& map, const CellIndices& cells);
+
 // An empty-plate scan of the sensor, fitted: what `calibrate plate` does at a
 // real cell with an empty plate.
 PlateFit simulatedPlate(const sim::SensorParams& sensor, const PlateParams& params, uint64_t seed);

@@ -26,6 +26,9 @@ Command addDemoCommand(CLI::App& app);
 Command addScanCommand(CLI::App& app);
 Command addSimCommand(CLI::App& app);
 Command addHistoryCommand(CLI::App& app);
+Command addCycleCommand(CLI::App& app);
+Command addCalibrateCommand(CLI::App& app);
+Command addTemplateCommand(CLI::App& app);
 // A subcommand that a later module provides; running it says so and exits 3.
 Command addPendingCommand(CLI::App& app, const std::string& name, const std::string& what);
 

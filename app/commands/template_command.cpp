@@ -1,0 +1,183 @@
+// `pickcell template ...`: author and inspect the template database.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "app/cell/part_templates.h"
+#include "app/cell/pick_cycle.h"
+#include "app/commands/command.h"
+#include "core/cloud_io.h"
+#include "core/error.h"
+#include "sim/parts.h"
+
+namespace pickcell {
+namespace {
+
+struct TemplateOptions {
+    std::string db, part, from, plate, config, mesh, faces = "stable", symmetry = "none";
+    int cluster = -1, id = 0;
+    std::vector<std::string> grasps;
+    uint64_t seed = 1;
+};
+
+// The cluster of a teaching recording: the given one, or the only selected one.
+int addFromRecording(const TemplateOptions& o) {
+    const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
+    const RangeMap map = loadRangeMap(o.from);
+    const SegmentationResult seg = segment(map, loadPlateModel(o.plate), segmentationParams(config));
+    if (!seg.ok) throw Error("template add: segmentation failed: " + seg.message);
+    std::vector<int> selected;
+    for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
+        if (seg.clusters[k].selected) selected.push_back(static_cast<int>(k));
+    }
+    int k = o.cluster;
+    if (k < 0) {
+        if (selected.size() != 1) {
+            spdlog::error("template add: the recording has {} selected clusters; choose one with "
+                          "--cluster K (0..{})",
+                          selected.size(), selected.empty() ? 0 : selected.size() - 1);
+            return kExitUsage;
+        }
+        k = selected.front();
+    } else if (k >= static_cast<int>(selected.size())) {
+        spdlog::error("template add: --cluster {} but the recording has {} selected clusters", k,
+                      selected.size());
+        return kExitUsage;
+    } else {
+        k = selected[static_cast<std::size_t>(k)];
+    }
+    TemplateEntry e;
+    e.tmpl.part = o.part;
+    e.tmpl.map = cutCluster(map, seg.clusters[static_cast<std::size_t>(k)].cells);
+    const auto sym = parseSymmetry(o.symmetry);
+    if (!sym) throw ConfigError("--symmetry must be none, cN:axis or continuous:axis");
+    e.tmpl.symmetry = *sym;
+    for (const std::string& g : o.grasps) {
+        const auto pose = parseGrasp(g);
+        if (!pose) throw ConfigError("--grasp '" + g + "' is not x,y,z,roll,pitch,yaw");
+        e.tmpl.grasps.push_back(*pose);
+    }
+    e.source = o.from;
+    TemplateDatabase db = TemplateDatabase::openOrCreate(o.db);
+    const int id = db.add(e);
+    std::cout << "template " << id << " of '" << o.part << "': "
+              << countValid(e.tmpl.map) << " points from cluster " << k << " of " << o.from
+              << " -> " << o.db << "\n";
+    return kExitOk;
+}
+
+int addFromMesh(const TemplateOptions& o) {
+    const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
+    const sim::PartModel part = sim::loadPart(o.part, o.mesh);
+    const sim::SensorParams sensor;
+    const PlateFit plate = simulatedPlate(sensor, config.plate, o.seed);
+    if (!plate.ok) throw Error("template from-mesh: " + plate.message);
+    FaceSearchParams faces;
+    if (o.faces == "all") {
+        faces.max_faces = 100;
+        faces.min_face_share = 0.0;
+    }
+    const PartTemplatesResult r =
+        partTemplates(part, sensor, plate.model, segmentationParams(config), faces, o.seed);
+    if (!r.ok) throw Error("template from-mesh: " + r.message);
+    TemplateDatabase db = TemplateDatabase::openOrCreate(o.db);
+    for (const PartTemplate& t : r.templates) {
+        TemplateEntry e = t.entry;
+        e.source = o.mesh;
+        const int id = db.add(e);
+        std::cout << "template " << id << " of '" << o.part << "' (" << e.face << "): "
+                  << countValid(e.tmpl.map) << " points\n";
+    }
+    std::cout << r.message << " -> " << o.db << "\n";
+    return kExitOk;
+}
+
+int list(const TemplateOptions& o) {
+    const TemplateDatabase db = TemplateDatabase::open(o.db);
+    std::printf("%4s  %-16s %-28s %8s  %-14s %s\n", "id", "part", "face", "points", "symmetry",
+                "grasps");
+    for (const TemplateEntry& e : db.entries()) {
+        std::printf("%4d  %-16s %-28s %8zu  %-14s %zu\n", e.tmpl.id, e.tmpl.part.c_str(),
+                    e.face.c_str(), templatePoints(e.tmpl).size(),
+                    toString(e.tmpl.symmetry).c_str(), e.tmpl.grasps.size());
+    }
+    return kExitOk;
+}
+
+int show(const TemplateOptions& o) {
+    const TemplateDatabase db = TemplateDatabase::open(o.db);
+    for (const TemplateEntry& e : db.entries()) {
+        if (e.tmpl.id != o.id) continue;
+        std::cout << "id " << e.tmpl.id << "\npart " << e.tmpl.part << "\nfile " << e.file
+                  << "\nface " << e.face << "\nsymmetry " << toString(e.tmpl.symmetry)
+                  << "\npoints " << templatePoints(e.tmpl).size() << "\nmap "
+                  << e.tmpl.map.cols() << " x " << e.tmpl.map.rows() << "\nsource " << e.source
+                  << "\ncreated " << e.created << " (pickcell " << e.pickcell_version << ")\n";
+        for (const Eigen::Isometry3d& g : e.tmpl.grasps) std::cout << "grasp " << formatGrasp(g) << "\n";
+        return kExitOk;
+    }
+    spdlog::error("template show: no template {} in {}", o.id, o.db);
+    return kExitFailure;
+}
+
+}  // namespace
+
+Command addTemplateCommand(CLI::App& app) {
+    auto o = std::make_shared<TemplateOptions>();
+    Command cmd;
+    cmd.parser = app.add_subcommand("template", "Author and inspect the template database");
+    cmd.parser->require_subcommand(1);
+    auto db_option = [&](CLI::App* sub) { sub->add_option("--db", o->db, "Database folder")->required(); };
+
+    CLI::App* add = cmd.parser->add_subcommand("add", "Teach a template from a recording");
+    db_option(add);
+    add->add_option("--part", o->part, "Part name")->required();
+    add->add_option("--from", o->from, "Recording (or PCD / SICK JSON) of the part")->required();
+    add->add_option("--plate", o->plate, "Plate model (pickcell calibrate plate)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    add->add_option("--cluster", o->cluster, "Selected cluster to take (default: the only one)");
+    add->add_option("--grasp", o->grasps, "Grasp x,y,z,roll,pitch,yaw (mm, deg); repeatable");
+    add->add_option("--symmetry", o->symmetry, "none | cN:axis | continuous:axis")
+        ->capture_default_str();
+    add->add_option("--config", o->config, "cell.yaml (segmentation sections)")
+        ->check(CLI::ExistingFile);
+
+    CLI::App* mesh = cmd.parser->add_subcommand(
+        "from-mesh", "Templates of every stable face of a CAD mesh, scanned by the simulated sensor");
+    db_option(mesh);
+    mesh->add_option("--part", o->part, "Part name")->required();
+    mesh->add_option("--mesh", o->mesh, "PLY or STL mesh in mm")->required()->check(CLI::ExistingFile);
+    mesh->add_option("--faces", o->faces, "stable: the most frequent faces; all: every face found")
+        ->check(CLI::IsMember({"stable", "all"}))
+        ->capture_default_str();
+    mesh->add_option("--seed", o->seed, "Seed of the drops")->capture_default_str();
+    mesh->add_option("--config", o->config, "cell.yaml")->check(CLI::ExistingFile);
+
+    CLI::App* list_cmd = cmd.parser->add_subcommand("list", "List the templates");
+    db_option(list_cmd);
+    CLI::App* show_cmd = cmd.parser->add_subcommand("show", "Show one template");
+    db_option(show_cmd);
+    show_cmd->add_option("--id", o->id, "Template id")->required();
+    CLI::App* remove = cmd.parser->add_subcommand("remove", "Remove one template");
+    db_option(remove);
+    remove->add_option("--id", o->id, "Template id")->required();
+
+    cmd.run = [=]() -> int {
+        if (add->parsed()) return addFromRecording(*o);
+        if (mesh->parsed()) return addFromMesh(*o);
+        if (list_cmd->parsed()) return list(*o);
+        if (show_cmd->parsed()) return show(*o);
+        if (remove->parsed()) {
+            TemplateDatabase db = TemplateDatabase::open(o->db);
+            db.remove(o->id);
+            std::cout << "removed template " << o->id << " from " << o->db << "\n";
+            return kExitOk;
+        }
+        return kExitUsage;
+    };
+    return cmd;
+}
+
+}  // namespace pickcell
