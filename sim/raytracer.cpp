@@ -14,6 +14,33 @@ struct ExcludingContext {
     unsigned exclude;
 };
 
+// Packet filters: the lane's ray id names the mesh to reject or to keep.
+void excludeIdFilter(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (RTCHitN_geomID(args->hit, args->N, i) == RTCRayN_id(args->ray, args->N, i)) {
+            args->valid[i] = 0;
+        }
+    }
+}
+
+void onlyIdFilter(const RTCFilterFunctionNArguments* args) {
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        if (RTCHitN_geomID(args->hit, args->N, i) != RTCRayN_id(args->ray, args->N, i)) {
+            args->valid[i] = 0;
+        }
+    }
+}
+
+// A context for a packet: coherent (neighbouring columns of one profile).
+void initPacketContext(RTCIntersectContext& ctx, RayFilter filter) {
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    if (filter == RayFilter::kExcludeId) ctx.filter = excludeIdFilter;
+    if (filter == RayFilter::kOnlyId) ctx.filter = onlyIdFilter;
+}
+
 void excludeFilter(const RTCFilterFunctionNArguments* args) {
     const auto* ctx = reinterpret_cast<const ExcludingContext*>(args->context);
     for (unsigned i = 0; i < args->N; ++i) {
@@ -63,13 +90,14 @@ RayDevice::RayDevice() {
 
 RayDevice::~RayDevice() { rtcReleaseDevice(device_); }
 
-RayScene::RayScene(std::shared_ptr<RayDevice> device, const std::vector<const Mesh*>& meshes)
+RayScene::RayScene(std::shared_ptr<RayDevice> device, const std::vector<const Mesh*>& meshes,
+                   const std::vector<unsigned>& masks, bool filters)
     : device_(std::move(device)) {
     scene_ = rtcNewScene(device_->get());
-    // Robust mode: rays along shared edges of adjacent triangles must not slip
-    // through (the plate and box edges are axis-aligned, like the rays).
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    rtcSetSceneFlags(scene_, filters
+                                 ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION
+                                 : RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
     for (std::size_t i = 0; i < meshes.size(); ++i) {
         const Mesh& m = *meshes[i];
         RTCGeometry g = rtcNewGeometry(device_->get(), RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -86,6 +114,7 @@ RayScene::RayScene(std::shared_ptr<RayDevice> device, const std::vector<const Me
         for (std::size_t k = 0; k < m.triangles.size(); ++k) {
             for (int j = 0; j < 3; ++j) idx[3 * k + j] = static_cast<unsigned>(m.triangles[k][j]);
         }
+        if (!masks.empty()) rtcSetGeometryMask(g, masks[i]);
         rtcCommitGeometry(g);
         rtcAttachGeometryByID(scene_, g, static_cast<unsigned>(i));
         rtcReleaseGeometry(g);
@@ -137,6 +166,18 @@ bool RayScene::occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& di
     ray.flags = 0;
     rtcOccluded1(scene_, &ctx, &ray);
     return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+void RayScene::intersect16(const int* valid, RTCRayHit16& rays, RayFilter filter) const {
+    RTCIntersectContext ctx;
+    initPacketContext(ctx, filter);
+    rtcIntersect16(valid, scene_, &ctx, &rays);
+}
+
+void RayScene::occluded16(const int* valid, RTCRay16& rays, RayFilter filter) const {
+    RTCIntersectContext ctx;
+    initPacketContext(ctx, filter);
+    rtcOccluded16(valid, scene_, &ctx, &rays);
 }
 
 }  // namespace pickcell::sim

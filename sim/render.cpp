@@ -1,6 +1,7 @@
 #include "sim/render.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -57,12 +58,52 @@ struct PlateTexture {
     }
 };
 
-// The top surface at (x, y) and whether the sensor reports it.
-struct Sample {
-    Hit hit;
-    Eigen::Vector3f point{0, 0, 0};
-    bool measured = false;  // lit by the laser and seen by the camera
+// Up to kPacketSize neighbouring cells of one profile: the top surface at
+// each and whether the sensor reports it.
+struct Samples {
+    int mesh[kPacketSize];       // mesh of the top surface, -1 if the vertical ray meets nothing
+    float z[kPacketSize];        // z of the top surface (valid where mesh >= 0)
+    bool measured[kPacketSize];  // lit by the laser and seen by the camera
 };
+
+// Which meshes a ray sees: Embree's geometry mask (the ray sees a mesh iff
+// ray mask & mesh mask != 0), refined by a filter on the ray id where masks
+// alone cannot tell parts apart.
+struct Visibility {
+    unsigned mask = ~0u;
+    RayFilter filter = RayFilter::kNone;
+    unsigned id = 0;
+};
+
+// Part k's mask bit: bits 0-30 are shared out to the parts modulo 31, bit 31
+// is the plate's. With up to 31 parts each part has a bit of its own and
+// masks alone select or exclude a part, with no per-hit filter call.
+constexpr int kPartBits = 31;
+unsigned partMask(int k) { return 1u << (k % kPartBits); }
+constexpr unsigned kPlateMask = 1u << kPartBits;
+
+void setRay(RTCRay16& r, int i, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_far,
+            const Visibility& v) {
+    r.org_x[i] = o.x();
+    r.org_y[i] = o.y();
+    r.org_z[i] = o.z();
+    r.dir_x[i] = d.x();
+    r.dir_y[i] = d.y();
+    r.dir_z[i] = d.z();
+    r.tnear[i] = 0.0f;
+    r.tfar[i] = t_far;
+    r.time[i] = 0.0f;
+    r.mask[i] = v.mask;
+    r.id[i] = v.id;
+    r.flags[i] = 0;
+}
+
+bool any(const int* valid) {
+    for (int i = 0; i < kPacketSize; ++i) {
+        if (valid[i]) return true;
+    }
+    return false;
+}
 
 class Sensor {
   public:
@@ -71,32 +112,98 @@ class Sensor {
         to_camera_ = Eigen::Vector3f(0.0f, float(std::sin(th)), float(std::cos(th)));
     }
 
-    Sample sample(const RayScene& scene, float x, float y) const {
-        Sample s;
-        s.hit = scene.intersect({x, y, z_top_}, {0, 0, -1}, 0.0f, kInf);
-        if (!s.hit.hit) return s;
-        s.point = Eigen::Vector3f(x, y, z_top_ - s.hit.t);
-        const Eigen::Vector3f& n = s.hit.normal;
-        const Eigen::Vector3f origin = s.point + kLift * n;
-        // Lit: the surface faces the fan origin L and the segment to L is free.
-        Eigen::Vector3f to_laser =
-            Eigen::Vector3f(float(p_.laser_x_mm), y, float(p_.laser_height_mm)) - origin;
-        const float d = to_laser.norm();
-        to_laser /= d;
-        if (n.dot(to_laser) <= 0 || scene.occluded(origin, to_laser, 0.0f, d)) return s;
-        // Seen: the surface faces the camera and the ray towards it is free.
-        if (n.dot(to_camera_) <= 0 || scene.occluded(origin, to_camera_, 0.0f, kInf)) return s;
-        s.measured = true;
-        return s;
+    // The cells (x[i], y) for lanes with active[i], as three packets: the
+    // vertical rays from z_top down, then for the lanes that hit, the laser
+    // rays, then for the lanes that are lit, the camera rays; all seeing only
+    // what `v` lets them. Each lane does the arithmetic of a single ray: the
+    // first hit p = (x, y, z_top - t) with the unit normal n facing up the
+    // ray; secondary rays start at p + lift n. Lit: n faces the fan origin L
+    // and the segment to L is free. Seen: n faces the camera and the ray
+    // towards it is free.
+    void sample(const RayScene& scene, const float* x, float y, const bool* active,
+                const Visibility& v, Samples& s) const {
+        alignas(64) int valid[kPacketSize];
+        RTCRayHit16 down;
+        const Eigen::Vector3f dir_down(0, 0, -1);
+        for (int i = 0; i < kPacketSize; ++i) {
+            s.mesh[i] = -1;
+            s.measured[i] = false;
+            valid[i] = active[i] ? -1 : 0;
+            if (!active[i]) continue;
+            setRay(down.ray, i, {x[i], y, z_top_}, dir_down, kInf, v);
+            down.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            down.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (!any(valid)) return;
+        scene.intersect16(valid, down, v.filter);
+
+        Eigen::Vector3f origin[kPacketSize], normal[kPacketSize];
+        alignas(64) int lit[kPacketSize];
+        RTCRay16 laser;
+        for (int i = 0; i < kPacketSize; ++i) {
+            lit[i] = 0;
+            if (!valid[i] || down.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+            s.mesh[i] = static_cast<int>(down.hit.geomID[i]);
+            s.z[i] = z_top_ - down.ray.tfar[i];
+            Eigen::Vector3f n(down.hit.Ng_x[i], down.hit.Ng_y[i], down.hit.Ng_z[i]);
+            n.normalize();
+            if (n.dot(dir_down) > 0) n = -n;
+            normal[i] = n;
+            origin[i] = Eigen::Vector3f(x[i], y, s.z[i]) + kLift * n;
+            Eigen::Vector3f to_laser =
+                Eigen::Vector3f(float(p_.laser_x_mm), y, float(p_.laser_height_mm)) - origin[i];
+            const float d = to_laser.norm();
+            to_laser /= d;
+            if (n.dot(to_laser) <= 0) continue;
+            setRay(laser, i, origin[i], to_laser, d, v);
+            lit[i] = -1;
+        }
+        if (!any(lit)) return;
+        scene.occluded16(lit, laser, v.filter);
+
+        alignas(64) int look[kPacketSize];
+        RTCRay16 camera;
+        for (int i = 0; i < kPacketSize; ++i) {
+            look[i] = 0;
+            // Embree sets tfar = -inf on an occluded ray.
+            if (!lit[i] || laser.tfar[i] < 0.0f || normal[i].dot(to_camera_) <= 0) continue;
+            setRay(camera, i, origin[i], to_camera_, kInf, v);
+            look[i] = -1;
+        }
+        if (!any(look)) return;
+        scene.occluded16(look, camera, v.filter);
+        for (int i = 0; i < kPacketSize; ++i) s.measured[i] = look[i] && camera.tfar[i] >= 0.0f;
     }
 
-    // The part a vertical ray meets first below the top hit `first` (a part),
-    // or -1 if it meets the plate or nothing. Ignoring the upper part's own
-    // triangles keeps faces that touch it exactly (a part lying on another)
-    // from being skipped.
-    int partBelow(const RayScene& scene, const Sample& first, int n_parts) const {
-        const Hit h = scene.intersectExcluding(first.point, {0, 0, -1}, 0.0f, kInf, first.hit.mesh);
-        return h.hit && h.mesh < n_parts ? h.mesh : -1;
+    // For each lane whose top surface is a part (mesh in [0, n_parts)), the
+    // part a vertical ray from that surface point meets first, or -1 if it
+    // meets the plate or nothing. Ignoring the upper part's own triangles
+    // keeps faces that touch it exactly (a part lying on another) from being
+    // skipped: by its mask bit when it has one of its own, else by a filter.
+    void partsBelow(const RayScene& scene, const float* x, float y, const Samples& s, int n_parts,
+                    int* below) const {
+        const bool own_bits = n_parts <= kPartBits;
+        alignas(64) int valid[kPacketSize];
+        RTCRayHit16 down;
+        for (int i = 0; i < kPacketSize; ++i) {
+            below[i] = -1;
+            valid[i] = s.mesh[i] >= 0 && s.mesh[i] < n_parts ? -1 : 0;
+            if (!valid[i]) continue;
+            Visibility v;
+            v.mask = own_bits ? ~partMask(s.mesh[i]) : ~0u;
+            v.id = static_cast<unsigned>(s.mesh[i]);
+            setRay(down.ray, i, {x[i], y, s.z[i]}, {0, 0, -1}, kInf, v);
+            down.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            down.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (!any(valid)) return;
+        scene.intersect16(valid, down, own_bits ? RayFilter::kNone : RayFilter::kExcludeId);
+        for (int i = 0; i < kPacketSize; ++i) {
+            const unsigned g = down.hit.geomID[i];
+            if (valid[i] && g != RTC_INVALID_GEOMETRY_ID && static_cast<int>(g) < n_parts) {
+                below[i] = static_cast<int>(g);
+            }
+        }
     }
 
   private:
@@ -104,6 +211,13 @@ class Sensor {
     float z_top_;
     Eigen::Vector3f to_camera_;
 };
+
+// One Embree device for the process: creating one costs tens of ms (thread
+// and ISA set-up), and a device is thread-safe.
+std::shared_ptr<RayDevice> sharedDevice() {
+    static const std::shared_ptr<RayDevice> device = std::make_shared<RayDevice>();
+    return device;
+}
 
 struct RowSpan {
     int first = 0, last = -1;  // inclusive
@@ -143,8 +257,13 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
         all.push_back(&m);
         box.extend(bounds(m));
     }
-    auto device = std::make_shared<RayDevice>();
-    const RayScene rays(device, all);
+    // Geometry masks give each part its own bit when there are at most 31
+    // (Sensor), so the alone and below rays need no filter; beyond that the
+    // scene allows filters.
+    std::vector<unsigned> masks;
+    for (int k = 0; k < n_parts; ++k) masks.push_back(partMask(k));
+    masks.push_back(kPlateMask);
+    const RayScene rays(sharedDevice(), all, masks, n_parts > kPartBits);
     const Sensor sensor(p, box.max().z() + 10.0f);
     const StageTrack track = stageTrack(p);
     const PlateTexture texture(p, seed);
@@ -152,28 +271,99 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
     const std::size_t cells = static_cast<std::size_t>(rows) * cols;
     auto xOf = [&](int c) { return float(p.x_origin_mm + p.x_spacing_mm * c); };
 
-    // Pass 1: the ideal height of every cell, its label, and the over-relations.
+    // Pass 1: the ideal height of every cell, its label, and the over-relations
+    // counted per (upper, lower) pair. Rows are independent; a thread's
+    // counts are integers, so their sum does not depend on the schedule.
     std::vector<float> ideal(cells, kNaN);
     std::vector<int16_t> labels(cells, static_cast<int16_t>(kLabelMissing));
-    std::vector<std::vector<std::pair<int, int>>> over_pairs(rows);
-    tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& range) {
-        for (int r = range.begin(); r < range.end(); ++r) {
-            const float y = float(track.y_mm[r]);
-            for (int c = 0; c < cols; ++c) {
-                const Sample s = sensor.sample(rays, xOf(c), y);
-                if (!s.hit.hit) continue;
-                const bool is_part = s.hit.mesh < n_parts;
-                if (is_part) {
-                    const int below = sensor.partBelow(rays, s, n_parts);
-                    if (below >= 0) over_pairs[r].emplace_back(s.hit.mesh, below);
+    const std::size_t n_pairs = static_cast<std::size_t>(n_parts) * n_parts;
+    tbb::enumerable_thread_specific<std::vector<int>> over_local(
+        [n_pairs] { return std::vector<int>(n_pairs, 0); });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, rows, 4), [&](const tbb::blocked_range<int>& range) {
+            std::vector<int>& over = over_local.local();
+            float x[kPacketSize];
+            bool active[kPacketSize];
+            int below[kPacketSize];
+            Samples s;
+            for (int r = range.begin(); r < range.end(); ++r) {
+                const float y = float(track.y_mm[r]);
+                for (int c0 = 0; c0 < cols; c0 += kPacketSize) {
+                    for (int i = 0; i < kPacketSize; ++i) {
+                        active[i] = c0 + i < cols;
+                        x[i] = xOf(c0 + i);
+                    }
+                    sensor.sample(rays, x, y, active, Visibility{}, s);
+                    sensor.partsBelow(rays, x, y, s, n_parts, below);
+                    for (int i = 0; i < kPacketSize; ++i) {
+                        if (s.mesh[i] < 0) continue;
+                        const bool is_part = s.mesh[i] < n_parts;
+                        if (below[i] >= 0)
+                            ++over[static_cast<std::size_t>(s.mesh[i]) * n_parts + below[i]];
+                        if (!s.measured[i]) continue;
+                        const std::size_t k = static_cast<std::size_t>(r) * cols + c0 + i;
+                        ideal[k] = s.z[i];
+                        if (!is_part) ideal[k] += float(texture.at(x[i], y));
+                        labels[k] = static_cast<int16_t>(is_part ? s.mesh[i] : kLabelPlate);
+                    }
                 }
-                if (!s.measured) continue;
-                const std::size_t i = static_cast<std::size_t>(r) * cols + c;
-                ideal[i] = s.point.z();
-                if (!is_part) ideal[i] += float(texture.at(s.point.x(), s.point.y()));
-                labels[i] = static_cast<int16_t>(is_part ? s.hit.mesh : kLabelPlate);
+            }
+        });
+    std::vector<int> over(n_pairs, 0);
+    for (const std::vector<int>& local : over_local) {
+        for (std::size_t i = 0; i < n_pairs; ++i) over[i] += local[i];
+    }
+
+    // Alone: each part under the same sensor over its bounding-box footprint
+    // with nothing else in the scene. Its rays see part k only: by its mask
+    // bit, and, when parts share bits, by a filter on the ray id too. A cell
+    // whose reported surface is part k counts without tracing: its vertical
+    // ray meets k first and its laser and camera rays are free of everything,
+    // so of k too. Tasks are (part, tile of rows); counts are per task and
+    // summed in order.
+    struct AloneTask {
+        int part, r0, r1, c0, c1;  // rows [r0, r1), columns [c0, c1]
+    };
+    std::vector<AloneTask> tasks;
+    constexpr int kAloneTileRows = 8;
+    for (int k = 0; k < n_parts; ++k) {
+        const Eigen::AlignedBox3f b = bounds(meshes[k]);
+        const RowSpan span = rowsCovering(track.y_mm, b.min().y(), b.max().y());
+        const int c0 = std::max(0, int(std::floor((b.min().x() - p.x_origin_mm) / p.x_spacing_mm)));
+        const int c1 =
+            std::min(cols - 1, int(std::ceil((b.max().x() - p.x_origin_mm) / p.x_spacing_mm)));
+        for (int r = span.first; r <= span.last; r += kAloneTileRows) {
+            tasks.push_back({k, r, std::min(span.last + 1, r + kAloneTileRows), c0, c1});
+        }
+    }
+    std::vector<int> task_cells(tasks.size(), 0);
+    tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t t) {
+        const AloneTask& task = tasks[t];
+        Visibility v;
+        v.mask = partMask(task.part);
+        v.filter = n_parts > kPartBits ? RayFilter::kOnlyId : RayFilter::kNone;
+        v.id = static_cast<unsigned>(task.part);
+        float x[kPacketSize];
+        bool active[kPacketSize];
+        Samples s;
+        int n = 0;
+        for (int r = task.r0; r < task.r1; ++r) {
+            const float y = float(track.y_mm[r]);
+            for (int c0 = task.c0; c0 <= task.c1; c0 += kPacketSize) {
+                for (int i = 0; i < kPacketSize; ++i) {
+                    const int c = c0 + i;
+                    x[i] = xOf(c);
+                    const bool in = c <= task.c1;
+                    const bool seen =
+                        in && labels[static_cast<std::size_t>(r) * cols + c] == task.part;
+                    n += seen;
+                    active[i] = in && !seen;
+                }
+                sensor.sample(rays, x, y, active, v, s);
+                for (int i = 0; i < kPacketSize; ++i) n += s.measured[i];
             }
         }
+        task_cells[t] = n;
     });
 
     // Pass 2: imperfections and the 16-bit coding; reads `ideal` only, so
@@ -226,17 +416,16 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
     }
 
     // Ground truth: visibility against each part rendered alone, and the
-    // over-relations counted per (upper, lower) pair.
+    // over-relations.
     GroundTruth& truth = out.truth;
     truth.rows = rows;
     truth.cols = cols;
     truth.seed = seed;
     truth.y_origin_offset_mm = p.y_origin_offset_mm;
-    std::vector<int> over(static_cast<std::size_t>(n_parts) * n_parts, 0);
-    for (const auto& row : over_pairs) {
-        for (const auto& [a, b] : row) ++over[static_cast<std::size_t>(a) * n_parts + b];
-    }
     truth.parts.resize(n_parts);
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+        truth.parts[tasks[t].part].alone_cells += task_cells[t];
+    }
     for (std::size_t i = 0; i < cells; ++i) {
         if (labels[i] >= 0) ++truth.parts[labels[i]].visible_cells;
     }
@@ -255,22 +444,6 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
                 t.occluded_by.push_back(j);
             }
         }
-        // Alone: the same sensor over the part's footprint, nothing else in the scene.
-        const RayScene alone(device, {&meshes[k]});
-        const Eigen::AlignedBox3f b = bounds(meshes[k]);
-        const RowSpan span = rowsCovering(track.y_mm, b.min().y(), b.max().y());
-        const int c0 = std::max(0, int(std::floor((b.min().x() - p.x_origin_mm) / p.x_spacing_mm)));
-        const int c1 =
-            std::min(cols - 1, int(std::ceil((b.max().x() - p.x_origin_mm) / p.x_spacing_mm)));
-        std::vector<int> per_row(std::max(0, span.last - span.first + 1), 0);
-        tbb::parallel_for(span.first, span.last + 1, [&](int r) {
-            for (int c = c0; c <= c1; ++c) {
-                if (sensor.sample(alone, xOf(c), float(track.y_mm[r])).measured) {
-                    ++per_row[r - span.first];
-                }
-            }
-        });
-        for (int n : per_row) t.alone_cells += n;
         t.visible_fraction = t.alone_cells > 0 ? double(t.visible_cells) / t.alone_cells : 0.0;
         t.pickable = t.occluded_by.empty() && t.visible_cells > 0;
     }

@@ -1,6 +1,7 @@
 // Ground truth on hand-built stacked scenes: who lies over whom, visibility.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/error.h"
@@ -97,6 +98,70 @@ TEST_F(Stacks, TruthRoundTripsThroughItsFiles) {
     }
     std::filesystem::remove(dir + "/labels.png");
     EXPECT_THROW(loadTruth(dir), FileError);
+}
+
+// The reference definition of alone_cells (truth.h): the cells the part gives
+// alone on the plate under the same sensor, i.e. a render of a scene that
+// holds only that part, counted cell by cell.
+std::vector<int> bruteForceAloneCells(const Scene& scene, const PartLibrary& library,
+                                      const SensorParams& sensor) {
+    std::vector<int> out;
+    for (const ScenePart& part : scene.parts) {
+        Scene alone = scene;
+        alone.parts = {part};
+        const RenderResult r = render(alone, library, sensor, 1);
+        EXPECT_TRUE(r.ok) << r.message;
+        out.push_back(
+            static_cast<int>(std::count(r.truth.labels.begin(), r.truth.labels.end(), 0)));
+    }
+    return out;
+}
+
+TEST_F(Stacks, AloneCellsEqualBruteForceAloneRendersOnAThreePartStack) {
+    Scene s = stackedScene();
+    s.parts.pop_back();  // box, disc on the box, washer on the disc
+    const RenderResult out = render(s, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const std::vector<int> expected = bruteForceAloneCells(s, library, sensor);
+    ASSERT_EQ(out.truth.parts.size(), 3u);
+    for (int k = 0; k < 3; ++k) {
+        const PartTruth& t = out.truth.parts[k];
+        EXPECT_GT(expected[k], 1000) << k;
+        EXPECT_EQ(t.alone_cells, expected[k]) << "part " << k << " " << t.name;
+        EXPECT_LE(t.visible_cells, t.alone_cells) << k;
+        EXPECT_DOUBLE_EQ(t.visible_fraction, double(t.visible_cells) / expected[k]);
+    }
+    EXPECT_LT(out.truth.parts[0].visible_cells, expected[0]);  // the disc hides part of the box
+}
+
+// More parts than geometry-mask bits (31): parts share bits and the alone and
+// below rays fall back to filters. Part 31 shares part 0's bit and stands on
+// it; part 32 stands on part 1.
+TEST_F(Stacks, AloneCellsAndOverRelationsHoldBeyondThirtyOneParts) {
+    Scene s = testing::emptyScene();
+    for (int k = 0; k < 31; ++k) {
+        s.parts.push_back({"pin", pose(12.55 + 15.0 * (k % 6), 12.55 + 15.0 * (k / 6), 20.0)});
+    }
+    s.parts.push_back({"pin", pose(12.55, 12.55, 60.0)});  // standing on pin 0
+    s.parts.push_back({"pin", pose(27.55, 12.55, 60.0)});  // standing on pin 1
+    const RenderResult out = render(s, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    ASSERT_EQ(out.truth.parts.size(), 33u);
+    EXPECT_EQ(out.truth.parts[31].occludes, std::vector<int>({0}));
+    EXPECT_EQ(out.truth.parts[0].occluded_by, std::vector<int>({31}));
+    EXPECT_EQ(out.truth.parts[32].occludes, std::vector<int>({1}));
+    EXPECT_EQ(out.truth.parts[1].occluded_by, std::vector<int>({32}));
+    for (int k = 2; k < 31; ++k) EXPECT_TRUE(out.truth.parts[k].occluded_by.empty()) << k;
+    const std::vector<int> expected = bruteForceAloneCells(s, library, sensor);
+    for (int k = 0; k < 33; ++k) {
+        const PartTruth& t = out.truth.parts[k];
+        EXPECT_EQ(t.alone_cells, expected[k]) << "part " << k << " " << t.name;
+        EXPECT_LE(t.visible_cells, t.alone_cells) << k;
+        EXPECT_GT(t.alone_cells, 1000) << k;
+    }
+    // The pins standing on pins 0 and 1 cover their tops entirely.
+    EXPECT_EQ(out.truth.parts[0].visible_cells, 0);
+    EXPECT_EQ(out.truth.parts[1].visible_cells, 0);
 }
 
 }  // namespace
