@@ -24,6 +24,16 @@ constexpr double kPi = 3.14159265358979323846;
 
 enum Purpose : uint64_t { kKind = 100, kX, kY, kQ1, kQ2, kQ3 };
 
+// Bullet puts an island to sleep once all its bodies have stayed below their
+// sleeping thresholds for gDeactivationTime (default 2 s); sleeping bodies
+// cost neither collision nor solver time and wake when something hits them.
+// 0.5 s is over 200 steps at rest: a part that is really still. Set once,
+// at load time, so no thread writes it while another simulates.
+const bool kDeactivationTimeSet = [] {
+    gDeactivationTime = btScalar(0.5);
+    return true;
+}();
+
 btTransform toBullet(const Eigen::Isometry3d& T) {
     const Eigen::Matrix3d R = T.rotation();
     btTransform out;
