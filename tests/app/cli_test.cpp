@@ -99,6 +99,49 @@ TEST_F(Cli, ConfigCheckAndDefaults) {
     EXPECT_NE(bad.output.find("'filter.alpha' = -3 is outside"), std::string::npos) << bad.output;
 }
 
+// An integrator's first hour, by the commands: plate, a taught template, a
+// cycle replayed on the teaching scan itself (the pose must be the identity).
+TEST_F(Cli, CalibrateTeachAndReplayACycle) {
+    ASSERT_EQ(pickcell("sim render --parts 0 --seed 1 --out " + path("empty")).exit_code, 0);
+    const CliRun plate = pickcell("calibrate plate --scan " + path("empty") + " --out " +
+                                  path("plate.yaml"));
+    ASSERT_EQ(plate.exit_code, 0) << plate.output;
+    ASSERT_EQ(pickcell("sim render --parts 1 --placement separated --seed 2 --out " + path("one"))
+                  .exit_code,
+              0);
+    const CliRun add = pickcell("template add --db " + path("db") + " --part thing --from " +
+                                path("one") + " --plate " + path("plate.yaml") +
+                                " --grasp 1,2,3,0,0,90 --symmetry none");
+    ASSERT_EQ(add.exit_code, 0) << add.output;
+    const CliRun list = pickcell("template list --db " + path("db"));
+    EXPECT_NE(list.output.find("thing"), std::string::npos) << list.output;
+
+    const CliRun cycle = pickcell("cycle --templates " + path("db") + " --plate " +
+                                  path("plate.yaml") + " --replay " + path("one") + " --out " +
+                                  path("res"));
+    ASSERT_EQ(cycle.exit_code, 0) << cycle.output;
+    std::ifstream in(path("res/result.json"));
+    const std::string json(std::istreambuf_iterator<char>(in), {});
+    const auto number = [&](const std::string& key, std::size_t from) {
+        const std::size_t at = json.find("\"" + key + "\":", from);
+        return at == std::string::npos ? 1e9 : std::stod(json.substr(json.find(':', at) + 1));
+    };
+    const std::size_t pose = json.find("\"T_world_part\"");
+    ASSERT_NE(pose, std::string::npos) << json;
+    for (const char* k : {"x", "y", "z"}) EXPECT_NEAR(number(k, pose), 0.0, 0.01) << k;
+    for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg"}) EXPECT_NEAR(number(k, pose), 0.0, 0.01) << k;
+    EXPECT_TRUE(fs::exists(path("res/overlay.png")));
+    EXPECT_NE(pickcell("history --out " + path("res")).output.find(" yes "), std::string::npos);
+
+    EXPECT_EQ(pickcell("template remove --db " + path("db") + " --id 1").exit_code, 0);
+    EXPECT_EQ(pickcell("template remove --db " + path("db") + " --id 1").exit_code, 1);
+    const CliRun none = pickcell("cycle --templates " + path("db") + " --plate " +
+                                 path("plate.yaml") + " --replay " + path("one") + " --out " +
+                                 path("res2"));
+    EXPECT_EQ(none.exit_code, 1);
+    EXPECT_NE(none.output.find("no templates"), std::string::npos) << none.output;
+}
+
 TEST_F(Cli, UnknownCommandAndOptionAreUsageErrors) {
     EXPECT_EQ(pickcell("frobnicate").exit_code, 2);
     EXPECT_EQ(pickcell("export --no-such-option").exit_code, 2);
