@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/checksum.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -22,15 +23,6 @@ namespace {
 constexpr const char* kSidecar = "recording.yaml";
 constexpr const char* kRawFile = "range.png";
 constexpr int kFormatVersion = 1;
-
-std::string nowUtc() {
-    const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return buf;
-}
 
 // Reads key from node or throws a FileError naming the key.
 template <class T>
@@ -184,7 +176,7 @@ void saveRecording(const Recording& rec, const std::string& dir) {
 
     Recording copy = rec;
     if (copy.pickcell_version.empty()) copy.pickcell_version = kVersion;
-    if (copy.created.empty()) copy.created = nowUtc();
+    if (copy.created.empty()) copy.created = utcNowIso8601();
 
     // The image first, the sidecar last: a folder whose sidecar exists is complete.
     const cv::Mat raw(rec.rows, rec.cols, CV_16UC1, const_cast<uint16_t*>(rec.raw.data()));

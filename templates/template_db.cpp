@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/checksum.h"
 #include "core/cloud_io.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -26,15 +27,6 @@ namespace {
 constexpr const char* kIndex = "templates.yaml";
 constexpr int kFormatVersion = 1;
 constexpr double kDegToRad = M_PI / 180.0;
-
-std::string nowUtc() {
-    const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return buf;
-}
 
 std::string readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -270,7 +262,7 @@ int TemplateDatabase::add(TemplateEntry e) {
         if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
     }
     e.file = safe + "-" + std::to_string(id) + ".pcd";
-    if (e.created.empty()) e.created = nowUtc();
+    if (e.created.empty()) e.created = utcNowIso8601();
     if (e.pickcell_version.empty()) e.pickcell_version = kVersion;
     const std::string path = (fs::path(dir_) / e.file).string();
     writeFileAtomically(path, pcdBytes(e.tmpl, path + ".pcl-tmp"));

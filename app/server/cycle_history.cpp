@@ -6,6 +6,7 @@
 #include <ctime>
 #include <nlohmann/json.hpp>
 
+#include "core/clock.h"
 #include "core/error.h"
 
 namespace pickcell {
@@ -24,15 +25,6 @@ CREATE TABLE IF NOT EXISTS cycles (
     picks_json  TEXT    NOT NULL,
     stages_json TEXT    NOT NULL
 );)";
-
-std::string nowUtc() {
-    const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    return buf;
-}
 
 // Frees a prepared statement on every path out.
 struct Statement {
@@ -79,7 +71,7 @@ void CycleHistory::append(const CycleReport& r) {
     if (sqlite3_prepare_v2(db_, sql, -1, &st.s, nullptr) != SQLITE_OK) {
         throw FileError(path_, std::string("cycle history: ") + sqlite3_errmsg(db_));
     }
-    const std::string time = nowUtc(), picks_text = picks.dump(), stages_text = stages.dump();
+    const std::string time = utcNowIso8601(), picks_text = picks.dump(), stages_text = stages.dump();
     sqlite3_bind_text(st.s, 1, time.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st.s, 2, r.cycle);
     sqlite3_bind_text(st.s, 3, r.source.c_str(), -1, SQLITE_TRANSIENT);

@@ -1,14 +1,13 @@
 // The pickcell executable as a user runs it: exit codes, messages, files.
 #include <gtest/gtest.h>
 #include <pcl/io/ply_io.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "core/cloud_io.h"
+#include "tests/run_pickcell.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
@@ -17,34 +16,12 @@ namespace {
 
 const std::string kData = PICKCELL_SHARED_DATA;
 
-struct CliRun {
-    int exit_code = -1;
-    std::string output;  // stdout and stderr
-};
+using CliRun = testing::PickcellRun;
 
-CliRun pickcell(const std::string& args) {
-    const std::string cmd = std::string(PICKCELL_BINARY) + " " + args + " 2>&1";
-    CliRun run;
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (!pipe) return run;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), pipe)) run.output += buf.data();
-    const int status = ::pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return run;
-}
+CliRun pickcell(const std::string& args) { return testing::runPickcell(args); }
 
-class Cli : public ::testing::Test {
+class Cli : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("pickcell-cli-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-    fs::path dir_;
 };
 
 TEST_F(Cli, ExportsARealPcdToPly) {

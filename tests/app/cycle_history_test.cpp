@@ -6,23 +6,15 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
 namespace pickcell {
 namespace {
 
-class History : public ::testing::Test {
+class History : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("pickcell-hist-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string path(const std::string& n) const { return (dir_ / n).string(); }
-    fs::path dir_;
 };
 
 TEST_F(History, AppendsAndListsNewestFirstAcrossReopen) {

@@ -3,34 +3,20 @@
 // segmentation, matching, picks checked against the ground truth by the demo
 // itself (exit 1 on any false pick). Here the test re-checks the result files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "tests/run_pickcell.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct DemoRun {
-    int exit_code = -1;
-    std::string output;
-};
+using DemoRun = pickcell::testing::PickcellRun;
 
-DemoRun run(const std::string& args) {
-    const std::string cmd = std::string(PICKCELL_BINARY) + " " + args + " 2>&1";
-    DemoRun r;
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+DemoRun run(const std::string& args) { return pickcell::testing::runPickcell(args); }
 
 class Demo : public ::testing::Test {
 protected:
@@ -63,16 +49,16 @@ void expectSafePicks(const fs::path& out, const DemoRun& r) {
     EXPECT_TRUE(fs::exists(out / "recording" / "truth.yaml"));
 }
 
-TEST_F(Demo, DefaultSceneThroughGigEVisionHasOnlyTruePicks) {
+// Two scenes in one process: the first run authors the template database,
+// the second (another seed, more parts) loads it unchanged.
+TEST_F(Demo, ScenesThroughGigEVisionHaveOnlyTruePicks) {
     const fs::path out = dir_ / "a";
     expectSafePicks(out, run("demo --out " + out.string()));
-    EXPECT_TRUE(fs::exists(out / "templates" / "templates.yaml"));
-}
-
-TEST_F(Demo, AnotherSeedReusesTheTemplateDatabase) {
-    const fs::path out = dir_ / "a";  // same folder: the template database is loaded
-    const DemoRun r = run("demo --seed 3 --parts 12 --out " + out.string());
-    expectSafePicks(out, r);
+    const fs::path index = out / "templates" / "templates.yaml";
+    ASSERT_TRUE(fs::exists(index));
+    const auto authored = fs::last_write_time(index);
+    expectSafePicks(out, run("demo --seed 3 --parts 12 --out " + out.string()));
+    EXPECT_EQ(fs::last_write_time(index), authored);
 }
 
 }  // namespace

@@ -8,23 +8,15 @@
 #include "core/cloud_io.h"
 #include "core/error.h"
 #include "tests/core/test_recording.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
 namespace pickcell {
 namespace {
 
-class ExportFiles : public ::testing::Test {
+class ExportFiles : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("pickcell-export-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-    fs::path dir_;
 };
 
 TEST_F(ExportFiles, OrganisedPcdRoundTripsExactly) {

@@ -10,6 +10,7 @@
 #include "core/base64.h"
 #include "core/cloud_io.h"
 #include "core/error.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
@@ -18,18 +19,8 @@ namespace {
 
 const std::string kData = PICKCELL_SHARED_DATA;
 
-class ImportFiles : public ::testing::Test {
+class ImportFiles : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("pickcell-import-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-    fs::path dir_;
 };
 
 template <class F>

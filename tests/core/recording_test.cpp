@@ -9,29 +9,16 @@
 
 #include "core/error.h"
 #include "tests/core/test_recording.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
 namespace pickcell {
 namespace {
 
-class RecordingFiles : public ::testing::Test {
+class RecordingFiles : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("pickcell-rec-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-
-    std::string readText(const std::string& name) {
-        std::ifstream in(dir_ / name);
-        return std::string(std::istreambuf_iterator<char>(in), {});
-    }
-    void writeText(const std::string& name, const std::string& text) {
-        std::ofstream(dir_ / name) << text;
-    }
+    RecordingFiles() : TempDirTest(false) {}
     // Expects loadRecording to fail with a message containing `what`.
     void expectLoadError(const std::string& what) {
         try {
@@ -41,8 +28,6 @@ protected:
             EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
         }
     }
-
-    fs::path dir_;
 };
 
 TEST_F(RecordingFiles, RoundTripIsLossless) {
@@ -108,30 +93,30 @@ TEST_F(RecordingFiles, ImageOfWrongSizeIsRefused) {
 
 TEST_F(RecordingFiles, SidecarErrorsNameTheKey) {
     saveRecording(testing::makeRecording(), dir_.string());
-    const std::string good = readText("recording.yaml");
+    const std::string good = read("recording.yaml");
 
-    writeText("recording.yaml", std::regex_replace(good, std::regex("  rows: 40\n"), ""));
+    write("recording.yaml", std::regex_replace(good, std::regex("  rows: 40\n"), ""));
     expectLoadError("missing key 'raw.rows'");
 
-    writeText("recording.yaml", std::regex_replace(good, std::regex("format_version: 1"),
+    write("recording.yaml", std::regex_replace(good, std::regex("format_version: 1"),
                                                    "format_version: 9"));
     expectLoadError("format_version 9 is not supported");
 
-    writeText("recording.yaml", std::regex_replace(good, std::regex("roi_offset: 64"),
+    write("recording.yaml", std::regex_replace(good, std::regex("roi_offset: 64"),
                                                    "roi_offset: sixty"));
     expectLoadError("'scan.roi_offset' has a value of the wrong type");
 
-    writeText("recording.yaml", good.substr(0, good.size() / 2));  // truncated sidecar
+    write("recording.yaml", good.substr(0, good.size() / 2));  // truncated sidecar
     expectLoadError("recording.yaml");
 
-    writeText("recording.yaml", "[unbalanced");
+    write("recording.yaml", "[unbalanced");
     expectLoadError("not valid YAML");
 }
 
 TEST_F(RecordingFiles, RowListOfWrongLengthIsRefused) {
     saveRecording(testing::makeRecording(), dir_.string());
-    const std::string good = readText("recording.yaml");
-    writeText("recording.yaml", std::regex_replace(good, std::regex("encoder: \\[1000, "),
+    const std::string good = read("recording.yaml");
+    write("recording.yaml", std::regex_replace(good, std::regex("encoder: \\[1000, "),
                                                    "encoder: ["));
     expectLoadError("'rows.encoder' has 39 entries, expected 40");
 }

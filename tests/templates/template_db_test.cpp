@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "core/error.h"
+#include "tests/temp_dir_test.h"
 
 namespace fs = std::filesystem;
 
@@ -31,23 +32,9 @@ Template washer() {
     return t;
 }
 
-class Database : public ::testing::Test {
+class Database : public testing::TempDirTest {
 protected:
-    void SetUp() override {
-        dir_ = (fs::temp_directory_path() /
-                ("pickcell-db-" + std::to_string(::getpid()) + "-" +
-                 ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-                   .string();
-        fs::remove_all(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-    std::string read(const std::string& name) {
-        std::ifstream in(fs::path(dir_) / name);
-        return std::string(std::istreambuf_iterator<char>(in), {});
-    }
-    void write(const std::string& name, const std::string& text) {
-        std::ofstream(fs::path(dir_) / name) << text;
-    }
+    Database() : TempDirTest(false) {}
     std::string openError() {
         try {
             TemplateDatabase::open(dir_);
@@ -56,7 +43,6 @@ protected:
         }
         return "no error";
     }
-    std::string dir_;
 };
 
 TEST_F(Database, AddAndReopenKeepsEverything) {
@@ -66,7 +52,7 @@ TEST_F(Database, AddAndReopenKeepsEverything) {
         e.tmpl = washer();
         e.face = "top";
         e.source = "scans/washer";
-        e.T_template_model = *parseGrasp("10,20,3,0,90,45");
+        e.T_template_model = *parseGrasp("10,20,3,0,40,45");
         EXPECT_EQ(db.add(e), 1);
         e.tmpl.part = "hex nut";
         e.tmpl.grasps.clear();
@@ -93,7 +79,7 @@ TEST_F(Database, AddAndReopenKeepsEverything) {
     ASSERT_EQ(a.tmpl.grasps.size(), 1u);
     EXPECT_TRUE(a.tmpl.grasps[0].isApprox(original.grasps[0], 1e-9));
     EXPECT_EQ(a.tmpl.min_overlap_percent, 80.0);
-    EXPECT_TRUE(a.T_template_model.isApprox(*parseGrasp("10,20,3,0,90,45"), 1e-12));
+    EXPECT_TRUE(a.T_template_model.isApprox(*parseGrasp("10,20,3,0,40,45"), 1e-12));
     EXPECT_EQ(db.entries()[1].file, "hex_nut-2.pcd");
     EXPECT_EQ(db.templates()[1].symmetry.order, 6);
 }
@@ -151,7 +137,8 @@ TEST_F(Database, BadEntriesAreNamed) {
     write("templates.yaml", std::regex_replace(good, std::regex("file: washer-1.pcd"),
                                                "file: ../../etc/passwd"));
     EXPECT_NE(openError().find("plain file name"), std::string::npos);
-    write("templates.yaml", std::regex_replace(good, std::regex("180,0,90"), "180,0"));
+    write("templates.yaml", std::regex_replace(good, std::regex("(grasps:\n +- )[^\n]+"),
+                                               "$011,2,3,4,5"));
     EXPECT_NE(openError().find("is not x,y,z,roll,pitch,yaw"), std::string::npos);
     fs::remove(fs::path(dir_) / "washer-1.pcd");
     write("templates.yaml", good);
