@@ -13,8 +13,9 @@ struct PickcellRun {
     std::string output;  // stdout and stderr
 };
 
-inline PickcellRun runPickcell(const std::string& args) {
-    const std::string cmd = std::string(PICKCELL_BINARY) + " " + args + " 2>&1";
+// Any shell command, stdout and stderr captured.
+inline PickcellRun runCommand(const std::string& command) {
+    const std::string cmd = command + " 2>&1";
     PickcellRun run;
     FILE* pipe = ::popen(cmd.c_str(), "r");
     if (!pipe) return run;
@@ -23,6 +24,10 @@ inline PickcellRun runPickcell(const std::string& args) {
     const int status = ::pclose(pipe);
     run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return run;
+}
+
+inline PickcellRun runPickcell(const std::string& args) {
+    return runCommand(std::string(PICKCELL_BINARY) + " " + args);
 }
 
 }  // namespace pickcell::testing

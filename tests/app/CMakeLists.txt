@@ -9,3 +9,7 @@ pickcell_add_test(demo_test.cpp pickcell_core)
 target_sources(demo_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
 target_link_libraries(demo_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(demo_test pickcell)
+# `pickcell sim serve` as a process with arv-tool-0.8 and `pickcell scan` as clients.
+pickcell_add_test(sim_serve_test.cpp pickcell_core)
+target_sources(sim_serve_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
+add_dependencies(sim_serve_test pickcell)
