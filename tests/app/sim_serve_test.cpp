@@ -3,56 +3,23 @@
 // clients, the scanned recording equal to `pickcell sim render` of the same
 // scene, and a clean stop on SIGTERM.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 
 #include "core/recording.h"
 #include "tests/run_pickcell.h"
+#include "tests/served_process.h"
 #include "tests/temp_dir_test.h"
 
 namespace pickcell {
 namespace {
 
-class SimServe : public testing::TempDirTest {
-protected:
-    void SetUp() override {
-        TempDirTest::SetUp();
-        int fd[2];
-        ASSERT_EQ(pipe(fd), 0);
-        pid_ = fork();
-        ASSERT_GE(pid_, 0);
-        if (pid_ == 0) {
-            dup2(fd[1], STDOUT_FILENO);
-            close(fd[0]);
-            execl(PICKCELL_BINARY, PICKCELL_BINARY, "-q", "sim", "serve", "--seed", "2",
-                  "--parts", "3", "--serial", "SERVE1", nullptr);
-            _exit(127);
-        }
-        close(fd[1]);
-        out_ = fdopen(fd[0], "r");
-        char line[128] = {0};
-        ASSERT_NE(fgets(line, sizeof line, out_), nullptr);
-        ready_ = line;
-    }
-    void TearDown() override {
-        if (pid_ > 0) {
-            kill(pid_, SIGKILL);
-            waitpid(pid_, nullptr, 0);
-        }
-        if (out_) fclose(out_);
-        TempDirTest::TearDown();
-    }
-    pid_t pid_ = -1;
-    FILE* out_ = nullptr;
-    std::string ready_;
-};
+class SimServe : public testing::TempDirTest {};
 
 TEST_F(SimServe, ClientsScanTheSimulatedSceneThenSigtermStopsIt) {
-    ASSERT_EQ(ready_, "READY 127.0.0.1 SERVE1\n");
+    testing::ServedProcess camera({PICKCELL_BINARY, "-q", "sim", "serve", "--seed", "2",
+                                   "--parts", "3", "--serial", "SERVE1"});
+    ASSERT_EQ(camera.firstLine(), "READY 127.0.0.1 SERVE1\n");
 
     const testing::PickcellRun arv = testing::runCommand(
         "arv-tool-0.8 -a 127.0.0.1 control DeviceSerialNumber PixelFormat "
@@ -83,10 +50,7 @@ TEST_F(SimServe, ClientsScanTheSimulatedSceneThenSigtermStopsIt) {
     }
     EXPECT_LT(worst_y, 0.0026);  // y rebuilt from encoder counts of 0.005 mm
 
-    ASSERT_EQ(kill(pid_, SIGTERM), 0);
-    int status = 0;
-    ASSERT_EQ(waitpid(pid_, &status, 0), pid_);
-    pid_ = -1;
+    const int status = camera.terminate();
     EXPECT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
 }

@@ -1,72 +1,33 @@
 // Process level: the camera runs as its own process (READY line, clean SIGTERM stop), and
 // Aravis' own arv-tool-0.8 reads its Scan3d features over GigE Vision.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <string>
+
+#include "tests/run_pickcell.h"
+#include "tests/served_process.h"
 
 namespace {
 
-std::string run(const std::string& command) {
-    std::string out;
-    FILE* p = popen(command.c_str(), "r");
-    if (!p) return out;
-    std::array<char, 256> buf;
-    while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-    pclose(p);
-    return out;
-}
-
 class ServedCamera : public testing::Test {
   protected:
-    void SetUp() override {
-        int fd[2];
-        ASSERT_EQ(pipe(fd), 0);
-        pid_ = fork();
-        ASSERT_GE(pid_, 0);
-        if (pid_ == 0) {
-            dup2(fd[1], STDOUT_FILENO);
-            close(fd[0]);
-            execl(SIMCAM_SERVE_HELPER, SIMCAM_SERVE_HELPER, "300", "320", "ARVTOOL1", nullptr);
-            _exit(127);
-        }
-        close(fd[1]);
-        out_ = fdopen(fd[0], "r");
-        char line[128] = {0};
-        ASSERT_NE(fgets(line, sizeof line, out_), nullptr);
-        ready_ = line;
-    }
-    void TearDown() override {
-        if (pid_ > 0) {
-            kill(pid_, SIGKILL);
-            waitpid(pid_, nullptr, 0);
-        }
-        if (out_) fclose(out_);
-    }
-    pid_t pid_ = -1;
-    FILE* out_ = nullptr;
-    std::string ready_;
+    pickcell::testing::ServedProcess camera_{{SIMCAM_SERVE_HELPER, "300", "320", "ARVTOOL1"}};
 };
 
 TEST_F(ServedCamera, PrintsReadyAndStopsCleanlyOnSigterm) {
-    EXPECT_EQ(ready_, "READY 127.0.0.1 ARVTOOL1\n");
-    ASSERT_EQ(kill(pid_, SIGTERM), 0);
-    int status = 0;
-    ASSERT_EQ(waitpid(pid_, &status, 0), pid_);
-    pid_ = -1;
+    EXPECT_EQ(camera_.firstLine(), "READY 127.0.0.1 ARVTOOL1\n");
+    const int status = camera_.terminate();
     EXPECT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 TEST_F(ServedCamera, ArvToolReadsTheScan3dFeatures) {
-    const std::string out =
-        run("arv-tool-0.8 -a 127.0.0.1 control DeviceModelName DeviceSerialNumber PixelFormat "
+    const std::string out = pickcell::testing::runCommand(
+        "arv-tool-0.8 -a 127.0.0.1 control DeviceModelName DeviceSerialNumber PixelFormat "
             "Scan3dDistanceUnit Scan3dCoordinateSelector=CoordinateC Scan3dCoordinateScale "
-            "Scan3dInvalidDataValue EncoderResolution 2>&1");
+            "Scan3dInvalidDataValue EncoderResolution")
+                                 .output;
     EXPECT_NE(out.find("DeviceModelName = SimRanger3"), std::string::npos) << out;
     EXPECT_NE(out.find("DeviceSerialNumber = ARVTOOL1"), std::string::npos) << out;
     EXPECT_NE(out.find("PixelFormat = Coord3D_C16"), std::string::npos) << out;
