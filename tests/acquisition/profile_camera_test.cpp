@@ -35,7 +35,10 @@ TEST_F(CameraTest, ScanEqualsServedSceneUnderSpeedRamp) {
     const Recording want = syntheticScan(spec_);
     expectSameScan(want, scan.recording);
     EXPECT_EQ(scan.stats.blocks, 4);  // 1000 profiles in blocks of 256: the last one short
-    EXPECT_EQ(scan.stats.incomplete_buffers, 0);
+    // The stream's socket buffer takes effect on the first frame, so that frame can arrive
+    // incomplete (docs gige.md); the camera must then re-request the scan, and hand on only a
+    // complete one: every damaged buffer costs exactly one more attempt.
+    EXPECT_LE(scan.stats.incomplete_buffers, scan.stats.attempts - 1);
 
     // The calibrated map: z within half a quantisation step of the true surface, x from
     // the column, y from the encoder (rows are not evenly spaced during the ramps).
