@@ -16,7 +16,7 @@ namespace {
 // Fills a Params struct from one YAML section, checking types and ranges and
 // remembering which keys it knew, so the caller can reject the rest.
 class YamlReader {
-public:
+  public:
     YamlReader(const YAML::Node& section, std::string prefix)
         : section_(section), prefix_(std::move(prefix)) {}
 
@@ -52,7 +52,7 @@ public:
 
     const std::set<std::string>& known() const { return known_; }
 
-private:
+  private:
     std::string full(const char* key) const { return prefix_ + "." + key; }
 
     bool take(const char* key) {
@@ -80,7 +80,7 @@ private:
 
 // Writes one section of the default file: every key with its comment.
 class YamlWriter {
-public:
+  public:
     explicit YamlWriter(std::ostringstream& out) : out_(out) {}
 
     template <class T>
@@ -113,7 +113,7 @@ public:
         line(key, v.str(), doc, std::to_string(n) + " numbers");
     }
 
-private:
+  private:
     void line(const char* key, const std::string& value, const char* doc,
               const std::string& range) {
         out_ << "  # " << doc << (range.empty() ? "" : " (" + range + ")") << "\n";
@@ -148,7 +148,8 @@ CellConfig parseCellConfig(const std::string& yaml_text, const std::string& sour
                 const std::string key = kv.first.as<std::string>();
                 if (!reader.known().count(key)) {
                     std::string list;
-                    for (const std::string& k : reader.known()) list += (list.empty() ? "" : ", ") + k;
+                    for (const std::string& k : reader.known())
+                        list += (list.empty() ? "" : ", ") + k;
                     throw ConfigError("unknown key '" + std::string(name) + "." + key +
                                       "' (known: " + list + ")");
                 }

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     auto logger = spdlog::stderr_color_mt("pickcell");
     spdlog::set_default_logger(logger);
     spdlog::set_pattern("%^[%l]%$ %v");
-    spdlog::set_level(quiet           ? spdlog::level::err
+    spdlog::set_level(quiet            ? spdlog::level::err
                       : verbosity >= 2 ? spdlog::level::trace
                       : verbosity == 1 ? spdlog::level::debug
                                        : spdlog::level::info);

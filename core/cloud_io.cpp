@@ -1,4 +1,6 @@
 // PCL and PLY side of core/cloud_io.h.
+#include "core/cloud_io.h"
+
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/exceptions.h>
@@ -9,7 +11,6 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "core/cloud_io.h"
 #include "core/error.h"
 
 namespace pickcell {
@@ -55,8 +56,10 @@ void estimateGrid(RangeMap& map) {
         for (int c = 0; c < map.cols(); ++c) {
             const Point3f& p = map.at(r, c);
             if (!p.valid()) continue;
-            if (c + 1 < map.cols() && map.at(r, c + 1).valid()) dx.push_back(map.at(r, c + 1).x - p.x);
-            if (r + 1 < map.rows() && map.at(r + 1, c).valid()) dy.push_back(map.at(r + 1, c).y - p.y);
+            if (c + 1 < map.cols() && map.at(r, c + 1).valid())
+                dx.push_back(map.at(r, c + 1).x - p.x);
+            if (r + 1 < map.rows() && map.at(r + 1, c).valid())
+                dy.push_back(map.at(r + 1, c).y - p.y);
         }
     }
     map.grid.x_spacing_mm = median(dx);
@@ -80,7 +83,8 @@ RangeMap fromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud, double unit_to_mm)
     for (std::size_t i = 0; i < cloud.size(); ++i) {
         const pcl::PointXYZ& q = cloud[i];
         if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
-        map.cells()[i] = {static_cast<float>(q.x * unit_to_mm), static_cast<float>(q.y * unit_to_mm),
+        map.cells()[i] = {static_cast<float>(q.x * unit_to_mm),
+                          static_cast<float>(q.y * unit_to_mm),
                           static_cast<float>(q.z * unit_to_mm)};
     }
     estimateGrid(map);
@@ -110,8 +114,8 @@ RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
             Eigen::Quaternionf orientation;
             int version = 0, data_type = 0;
             unsigned int data_idx = 0;
-            status = reader.readHeader(path, blob, origin, orientation, version, data_type,
-                                       data_idx);
+            status =
+                reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx);
             if (status == 0 && (blob.fields.empty() || blob.width == 0 || blob.height == 0 ||
                                 blob.point_step == 0)) {
                 status = -1;

@@ -7,19 +7,19 @@
 namespace pickcell {
 
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 // A file that cannot be read or is not what it claims to be. The message
 // always names the file.
 class FileError : public Error {
-public:
+  public:
     FileError(const std::string& path, const std::string& what)
         : Error(path + ": " + what), path_(path) {}
     const std::string& path() const { return path_; }
 
-private:
+  private:
     std::string path_;
 };
 
@@ -29,7 +29,7 @@ namespace pickcell {
 
 // A configuration that cannot be used: unknown key, wrong type, out of range.
 class ConfigError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

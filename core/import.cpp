@@ -58,7 +58,8 @@ double number(const nlohmann::json& j, const char* key, const std::string& path,
 Recording heightMapRecording(const std::string& path, const HeightMapScale& scale) {
     if (!fs::is_regular_file(path)) throw FileError(path, "no such file");
     const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (img.empty()) throw FileError(path, "cannot decode image (corrupt, truncated or unsupported)");
+    if (img.empty())
+        throw FileError(path, "cannot decode image (corrupt, truncated or unsupported)");
     if (img.type() != CV_16UC1) {
         throw FileError(path, "height map must be a 16-bit single-channel PNG or PGM");
     }
@@ -141,7 +142,8 @@ Recording loadSickJson(const std::string& path) {
         for (const nlohmann::json& item : content) {
             if (item.value("Key", "") != "EncoderValue" || !item["Value"].is_array()) continue;
             if (item["Value"].size() == static_cast<std::size_t>(rows)) {
-                for (int r = 0; r < rows; ++r) rec.row_info[r].encoder = item["Value"][r].get<int64_t>();
+                for (int r = 0; r < rows; ++r)
+                    rec.row_info[r].encoder = item["Value"][r].get<int64_t>();
             }
         }
     }
@@ -154,8 +156,9 @@ RangeMap loadRangeMap(const std::string& path, double unit_to_mm) {
     if (ext == ".pcd") return loadOrganisedPcd(path, unit_to_mm);
     if (ext == ".json") return toRangeMap(loadSickJson(path));
     if (!fs::exists(path)) throw FileError(path, "no such file or recording");
-    throw FileError(path, "unknown kind of range data (expected a recording folder, .pcd or "
-                          "SICK .json; height-map images need their scale, see 'pickcell export')");
+    throw FileError(path,
+                    "unknown kind of range data (expected a recording folder, .pcd or "
+                    "SICK .json; height-map images need their scale, see 'pickcell export')");
 }
 
 }  // namespace pickcell

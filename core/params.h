@@ -20,7 +20,7 @@ namespace pickcell {
 
 // Checks every field against its declared range; the first violation wins.
 class RangeChecker {
-public:
+  public:
     template <class T>
     void number(const char* key, const T& value, const char*, T min, T max, const char* = "") {
         if (!error_.empty()) return;
@@ -49,7 +49,7 @@ public:
     }
     const std::string& error() const { return error_; }
 
-private:
+  private:
     std::string error_;
 };
 

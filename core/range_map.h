@@ -49,7 +49,7 @@ struct CellBox {  // inclusive bounds in (row, col); empty when row_min > row_ma
 };
 
 class RangeMap {
-public:
+  public:
     RangeMap() = default;
     RangeMap(int rows, int cols);  // every cell missing (NaN), rows metadata zeroed
 
@@ -73,7 +73,7 @@ public:
     GridSpec grid;
     std::vector<RowInfo> row_info;  // one entry per row
 
-private:
+  private:
     int rows_ = 0;
     int cols_ = 0;
     std::vector<Point3f> cells_;

@@ -59,7 +59,8 @@ template <class T>
 std::vector<T> readRowList(const YAML::Node& rows, const char* key, int n,
                            const std::string& file) {
     const YAML::Node v = rows[key];
-    if (!v || !v.IsSequence()) throw FileError(file, std::string("missing list 'rows.") + key + "'");
+    if (!v || !v.IsSequence())
+        throw FileError(file, std::string("missing list 'rows.") + key + "'");
     if (static_cast<int>(v.size()) != n) {
         throw FileError(file, std::string("list 'rows.") + key + "' has " +
                                   std::to_string(v.size()) + " entries, expected " +
@@ -182,8 +183,7 @@ void saveRecording(const Recording& rec, const std::string& dir) {
     const cv::Mat raw(rec.rows, rec.cols, CV_16UC1, const_cast<uint16_t*>(rec.raw.data()));
     std::vector<uchar> png;
     if (!cv::imencode(".png", raw, png)) throw FileError(dir, "cannot encode the raw data as PNG");
-    writeFileAtomically((fs::path(dir) / kRawFile).string(),
-                        std::string(png.begin(), png.end()));
+    writeFileAtomically((fs::path(dir) / kRawFile).string(), std::string(png.begin(), png.end()));
     writeFileAtomically((fs::path(dir) / kSidecar).string(), sidecarText(copy));
 }
 
@@ -197,8 +197,10 @@ Recording loadRecording(const std::string& dir) {
     } catch (const YAML::Exception& e) {
         throw FileError(sidecar, std::string("not valid YAML: ") + e.what());
     }
-    if (!root.IsMap() || !root["format"] || root["format"].as<std::string>("") != "pickcell-recording") {
-        throw FileError(sidecar, "not a pickcell recording (key 'format' is not 'pickcell-recording')");
+    if (!root.IsMap() || !root["format"] ||
+        root["format"].as<std::string>("") != "pickcell-recording") {
+        throw FileError(sidecar,
+                        "not a pickcell recording (key 'format' is not 'pickcell-recording')");
     }
     const int version = need<int>(root, "format_version", sidecar, "");
     if (version != kFormatVersion) {
@@ -229,7 +231,8 @@ Recording loadRecording(const std::string& dir) {
     rec.rows = need<int>(raw, "rows", sidecar, "raw.");
     rec.cols = need<int>(raw, "cols", sidecar, "raw.");
     rec.missing_value = need<uint16_t>(raw, "missing_value", sidecar, "raw.");
-    if (rec.rows <= 0 || rec.cols <= 0) throw FileError(sidecar, "raw.rows and raw.cols must be > 0");
+    if (rec.rows <= 0 || rec.cols <= 0)
+        throw FileError(sidecar, "raw.rows and raw.cols must be > 0");
     const std::string checksum = need<std::string>(raw, "checksum_fnv1a64", sidecar, "raw.");
     const std::string file = need<std::string>(raw, "file", sidecar, "raw.");
 

@@ -38,12 +38,12 @@ struct CameraIdentity {
 };
 
 struct ScanSettings {
-    int roi_offset = 0;             // first sensor column of the recorded width
-    int profiles_per_block = 512;   // GigE Vision frame height
-    double profile_rate_hz = 0.0;   // nominal, 0 = unknown
-    double exposure_us = 0.0;       // 0 = unknown
-    double y_spacing_mm = 0.0;      // nominal stage step per profile, 0 = unknown
-    std::string trigger = "none";   // none | software | encoder | line
+    int roi_offset = 0;            // first sensor column of the recorded width
+    int profiles_per_block = 512;  // GigE Vision frame height
+    double profile_rate_hz = 0.0;  // nominal, 0 = unknown
+    double exposure_us = 0.0;      // 0 = unknown
+    double y_spacing_mm = 0.0;     // nominal stage step per profile, 0 = unknown
+    std::string trigger = "none";  // none | software | encoder | line
 };
 
 struct Recording {

@@ -14,8 +14,8 @@
 
 #include "core/atomic_file.h"
 #include "core/checksum.h"
-#include "core/cloud_io.h"
 #include "core/clock.h"
+#include "core/cloud_io.h"
 #include "core/error.h"
 #include "core/version.h"
 
@@ -41,7 +41,8 @@ std::string pcdBytes(const Template& t, const std::string& tmp_path) {
     if (!t.map.empty()) {
         cloud = toPcl(t.map);
     } else {
-        for (const Eigen::Vector3f& p : t.points) cloud.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+        for (const Eigen::Vector3f& p : t.points)
+            cloud.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
     }
     if (cloud.empty()) throw Error("template of part '" + t.part + "' has no points");
     const pcl::console::VERBOSITY_LEVEL old = pcl::console::getVerbosityLevel();
@@ -131,8 +132,9 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
         if (!n["grasps"].IsSequence()) badEntry(index, k, n, "'grasps' must be a list");
         for (const YAML::Node& g : n["grasps"]) {
             const auto pose = parseGrasp(g.as<std::string>(""));
-            if (!pose) badEntry(index, k, n, "grasp '" + g.as<std::string>("") +
-                                                 "' is not x,y,z,roll,pitch,yaw");
+            if (!pose)
+                badEntry(index, k, n,
+                         "grasp '" + g.as<std::string>("") + "' is not x,y,z,roll,pitch,yaw");
             e.tmpl.grasps.push_back(*pose);
         }
     }
@@ -142,12 +144,14 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
         e.T_template_model = *pose;
     }
     try {
-        if (n["min_overlap_percent"]) e.tmpl.min_overlap_percent = n["min_overlap_percent"].as<double>();
+        if (n["min_overlap_percent"])
+            e.tmpl.min_overlap_percent = n["min_overlap_percent"].as<double>();
         if (n["max_error_mm"]) e.tmpl.max_error_mm = n["max_error_mm"].as<double>();
     } catch (const YAML::Exception&) {
         badEntry(index, k, n, "thresholds must be numbers");
     }
-    if (e.tmpl.min_overlap_percent && (*e.tmpl.min_overlap_percent < 0 || *e.tmpl.min_overlap_percent > 100)) {
+    if (e.tmpl.min_overlap_percent &&
+        (*e.tmpl.min_overlap_percent < 0 || *e.tmpl.min_overlap_percent > 100)) {
         badEntry(index, k, n, "'min_overlap_percent' must lie in [0, 100]");
     }
     const std::string path = (fs::path(dir) / e.file).string();
@@ -201,7 +205,7 @@ std::string formatGrasp(const Eigen::Isometry3d& T) {
     const double yaw = std::atan2(R(1, 0), R(0, 0));
     const double roll = std::atan2(R(2, 1), R(2, 2));
     const double v[6] = {T.translation().x(), T.translation().y(), T.translation().z(),
-                         roll / kDegToRad,      pitch / kDegToRad,     yaw / kDegToRad};
+                         roll / kDegToRad,    pitch / kDegToRad,   yaw / kDegToRad};
     std::ostringstream s;
     s.precision(17);
     for (int k = 0; k < 6; ++k) s << (k ? "," : "") << v[k] + 0.0;  // + 0.0: no "-0"
@@ -210,7 +214,8 @@ std::string formatGrasp(const Eigen::Isometry3d& T) {
 
 TemplateDatabase TemplateDatabase::open(const std::string& dir) {
     const std::string index = (fs::path(dir) / kIndex).string();
-    if (!fs::is_regular_file(index)) throw FileError(dir, "not a template database (no templates.yaml)");
+    if (!fs::is_regular_file(index))
+        throw FileError(dir, "not a template database (no templates.yaml)");
     YAML::Node root;
     try {
         root = YAML::LoadFile(index);
@@ -218,7 +223,8 @@ TemplateDatabase TemplateDatabase::open(const std::string& dir) {
         throw FileError(index, std::string("not valid YAML: ") + e.what());
     }
     if (!root.IsMap() || root["format"].as<std::string>("") != "pickcell-templates") {
-        throw FileError(index, "not a pickcell template index (format is not 'pickcell-templates')");
+        throw FileError(index,
+                        "not a pickcell template index (format is not 'pickcell-templates')");
     }
     if (root["format_version"].as<int>(-1) != kFormatVersion) {
         throw FileError(index, "format_version is not " + std::to_string(kFormatVersion));
@@ -274,7 +280,8 @@ int TemplateDatabase::add(TemplateEntry e) {
 void TemplateDatabase::remove(int id) {
     const auto it = std::find_if(entries_.begin(), entries_.end(),
                                  [id](const TemplateEntry& e) { return e.tmpl.id == id; });
-    if (it == entries_.end()) throw Error("template database " + dir_ + " has no template " + std::to_string(id));
+    if (it == entries_.end())
+        throw Error("template database " + dir_ + " has no template " + std::to_string(id));
     const std::string file = (fs::path(dir_) / it->file).string();
     entries_.erase(it);
     writeIndex();  // the index forgets it first; an orphan file is harmless
@@ -296,23 +303,26 @@ void TemplateDatabase::writeIndex() const {
         out << YAML::Key << "id" << YAML::Value << t.id;
         out << YAML::Key << "part" << YAML::Value << t.part;
         out << YAML::Key << "file" << YAML::Value << e.file;
-        out << YAML::Key << "checksum_fnv1a64" << YAML::Value << fnv1a64Hex(bytes.data(), bytes.size());
+        out << YAML::Key << "checksum_fnv1a64" << YAML::Value
+            << fnv1a64Hex(bytes.data(), bytes.size());
         out << YAML::Key << "face" << YAML::Value << e.face;
         out << YAML::Key << "symmetry" << YAML::Value << toString(t.symmetry);
         out << YAML::Key << "symmetry_point" << YAML::Value << YAML::Flow
-            << std::vector<double>{t.symmetry.point.x(), t.symmetry.point.y(), t.symmetry.point.z()};
+            << std::vector<double>{t.symmetry.point.x(), t.symmetry.point.y(),
+                                   t.symmetry.point.z()};
         out << YAML::Key << "grasps" << YAML::Value << YAML::BeginSeq;
         for (const Eigen::Isometry3d& g : t.grasps) out << formatGrasp(g);
         out << YAML::EndSeq;
-        if (t.min_overlap_percent) out << YAML::Key << "min_overlap_percent" << YAML::Value << *t.min_overlap_percent;
+        if (t.min_overlap_percent)
+            out << YAML::Key << "min_overlap_percent" << YAML::Value << *t.min_overlap_percent;
         if (t.max_error_mm) out << YAML::Key << "max_error_mm" << YAML::Value << *t.max_error_mm;
         if (!t.map.empty()) {
             const GridSpec& g = t.map.grid;
-            out << YAML::Key << "grid" << YAML::Value << YAML::Flow << YAML::BeginMap
-                << YAML::Key << "x_origin_mm" << YAML::Value << g.x_origin_mm
-                << YAML::Key << "x_spacing_mm" << YAML::Value << g.x_spacing_mm
-                << YAML::Key << "y_origin_mm" << YAML::Value << g.y_origin_mm
-                << YAML::Key << "y_spacing_mm" << YAML::Value << g.y_spacing_mm << YAML::EndMap;
+            out << YAML::Key << "grid" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+                << "x_origin_mm" << YAML::Value << g.x_origin_mm << YAML::Key << "x_spacing_mm"
+                << YAML::Value << g.x_spacing_mm << YAML::Key << "y_origin_mm" << YAML::Value
+                << g.y_origin_mm << YAML::Key << "y_spacing_mm" << YAML::Value << g.y_spacing_mm
+                << YAML::EndMap;
         }
         if (!e.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
             out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.T_template_model);

@@ -16,10 +16,10 @@ namespace pickcell {
 
 struct TemplateEntry {
     Template tmpl;
-    std::string file;        // file name inside the database folder
-    std::string face;        // viewpoint / resting face, free text ("top", "side-2")
-    std::string source;      // recording or mesh it was taught from
-    std::string created;     // ISO 8601 UTC
+    std::string file;     // file name inside the database folder
+    std::string face;     // viewpoint / resting face, free text ("top", "side-2")
+    std::string source;   // recording or mesh it was taught from
+    std::string created;  // ISO 8601 UTC
     std::string pickcell_version;
     // Pose of the part's model frame (CAD) in the template frame, for templates
     // made from a model; identity for taught scans, whose frame is the model's.
@@ -27,7 +27,7 @@ struct TemplateEntry {
 };
 
 class TemplateDatabase {
-public:
+  public:
     // Loads and validates dir/templates.yaml and every template file. Throws
     // FileError naming the file, the entry and the problem.
     static TemplateDatabase open(const std::string& dir);
@@ -43,7 +43,7 @@ public:
     // Removes the entry and its file; throws Error if there is no such id.
     void remove(int id);
 
-private:
+  private:
     void writeIndex() const;
 
     std::string dir_;

@@ -12,7 +12,7 @@
 namespace pickcell::testing {
 
 class ServedProcess {
-public:
+  public:
     // argv[0] is the executable's path. first_line() is empty if it printed nothing.
     explicit ServedProcess(std::vector<std::string> argv) {
         int fd[2];
@@ -54,7 +54,7 @@ public:
         return status;
     }
 
-private:
+  private:
     pid_t pid_ = -1;
     FILE* out_ = nullptr;
     std::string first_line_;

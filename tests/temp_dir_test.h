@@ -10,7 +10,7 @@
 namespace pickcell::testing {
 
 class TempDirTest : public ::testing::Test {
-protected:
+  protected:
     // create = false leaves the folder absent, for code that must create it.
     explicit TempDirTest(bool create = true) : create_(create) {}
 
@@ -35,7 +35,7 @@ protected:
 
     std::filesystem::path dir_;
 
-private:
+  private:
     bool create_;
 };
 

@@ -39,10 +39,9 @@ cv::Point2d worldToPixel(const RangeMap& map, const Eigen::Vector3d& p) {
     const auto& rows = map.row_info;
     if (rows.size() >= 2) {
         const bool up = rows.back().y_mm >= rows.front().y_mm;
-        auto it = std::lower_bound(rows.begin(), rows.end(), p.y(),
-                                   [up](const RowInfo& r, double y) {
-                                       return up ? r.y_mm < y : r.y_mm > y;
-                                   });
+        auto it = std::lower_bound(
+            rows.begin(), rows.end(), p.y(),
+            [up](const RowInfo& r, double y) { return up ? r.y_mm < y : r.y_mm > y; });
         const std::size_t k = std::clamp<std::size_t>(it - rows.begin(), 1, rows.size() - 1);
         const double y0 = rows[k - 1].y_mm, y1 = rows[k].y_mm;
         row = (k - 1) + (y1 != y0 ? (p.y() - y0) / (y1 - y0) : 0.0);
@@ -94,7 +93,8 @@ cv::Mat renderOverlay(const RangeMap& map, const std::vector<OverlayCluster>& cl
         cv::putText(out, label, po + cv::Point2d(6 * thick, -6 * thick), cv::FONT_HERSHEY_SIMPLEX,
                     0.6 * thick, cv::Scalar(0, 255, 255), thick, cv::LINE_AA);
     }
-    const char* legend = "colour: picked  red hatch: occluded  grey: unassigned  axes x/y/z = r/g/b";
+    const char* legend =
+        "colour: picked  red hatch: occluded  grey: unassigned  axes x/y/z = r/g/b";
     cv::putText(out, legend, cv::Point(8, out.rows - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45 * thick,
                 cv::Scalar(255, 255, 255), thick, cv::LINE_AA);
     return out;

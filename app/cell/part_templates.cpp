@@ -20,7 +20,8 @@ struct Face {
 RangeMap cutCluster(const RangeMap& map, const CellIndices& cells) {
     const CellBox box = boundingBox(map, cells);
     RangeMap cut(box.row_max - box.row_min + 1, box.col_max - box.col_min + 1);
-    for (CellIndex i : cells) cut.at(map.rowOf(i) - box.row_min, map.colOf(i) - box.col_min) = map[i];
+    for (CellIndex i : cells)
+        cut.at(map.rowOf(i) - box.row_min, map.colOf(i) - box.col_min) = map[i];
     for (int r = 0; r < cut.rows(); ++r) cut.row_info[r] = map.row_info[box.row_min + r];
     cut.grid = map.grid;
     cut.grid.x_origin_mm += box.col_min * map.grid.x_spacing_mm;

@@ -16,10 +16,10 @@
 namespace pickcell {
 
 struct FaceSearchParams {
-    int drops = 16;                  // single-part drops to find the resting faces
-    double same_face_deg = 20.0;     // "up" directions closer than this are one face
-    int max_faces = 3;               // most frequent faces kept
-    double min_face_share = 0.1;     // a face seen in fewer drops than this share is dropped
+    int drops = 16;               // single-part drops to find the resting faces
+    double same_face_deg = 20.0;  // "up" directions closer than this are one face
+    int max_faces = 3;            // most frequent faces kept
+    double min_face_share = 0.1;  // a face seen in fewer drops than this share is dropped
 };
 
 struct PartTemplate {

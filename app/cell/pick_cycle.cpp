@@ -29,9 +29,12 @@ nlohmann::json poseJson(const Eigen::Isometry3d& T) {
     for (int r = 0; r < 4; ++r) {
         for (int c = 0; c < 4; ++c) m.push_back(round4(T.matrix()(r, c)));
     }
-    return {{"x", round4(T.translation().x())},   {"y", round4(T.translation().y())},
-            {"z", round4(T.translation().z())},   {"roll_deg", round4(rpy[0] * kRadToDeg)},
-            {"pitch_deg", round4(rpy[1] * kRadToDeg)}, {"yaw_deg", round4(rpy[2] * kRadToDeg)},
+    return {{"x", round4(T.translation().x())},
+            {"y", round4(T.translation().y())},
+            {"z", round4(T.translation().z())},
+            {"roll_deg", round4(rpy[0] * kRadToDeg)},
+            {"pitch_deg", round4(rpy[1] * kRadToDeg)},
+            {"yaw_deg", round4(rpy[2] * kRadToDeg)},
             {"matrix", m}};
 }
 
@@ -104,7 +107,7 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         const std::size_t t = static_cast<std::size_t>(p.template_index);
         const Eigen::Isometry3d T_world_model =
             p.T_world_part * (t < models.T_template_model.size() ? models.T_template_model[t]
-                                                                : Eigen::Isometry3d::Identity());
+                                                                 : Eigen::Isometry3d::Identity());
         out.T_world_model.push_back(T_world_model);
         rp.T_robot_part = models.T_robot_world * T_world_model;
         for (const Eigen::Isometry3d& g : p.T_world_grasp) {
@@ -134,8 +137,8 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
     for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
         const SegmentedCluster& c = seg.clusters[k];
         overlay_clusters[k].cells = c.cells;
-        overlay_clusters[k].state = c.selected ? OverlayCluster::State::kUnassigned
-                                               : OverlayCluster::State::kOccluded;
+        overlay_clusters[k].state =
+            c.selected ? OverlayCluster::State::kUnassigned : OverlayCluster::State::kOccluded;
         clusters.push_back({{"index", k},
                             {"cells", c.cells.size()},
                             {"selected", c.selected},

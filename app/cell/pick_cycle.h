@@ -30,10 +30,10 @@ struct CycleOutcome {
     bool ok = false;
     std::string message = "runPickCycle was not called";
     SegmentationResult segmentation;
-    MatchResult matching;              // matching.clusters[m] is segmentation cluster selected[m]
-    std::vector<int> selected;         // indices of the selected segmentation clusters
+    MatchResult matching;       // matching.clusters[m] is segmentation cluster selected[m]
+    std::vector<int> selected;  // indices of the selected segmentation clusters
     std::vector<Eigen::Isometry3d> T_world_model;  // per pick: the part's model pose
-    CycleReport report;  // picks in the robot frame, timings
+    CycleReport report;                            // picks in the robot frame, timings
 };
 
 SegmentationParams segmentationParams(const CellConfig& config);

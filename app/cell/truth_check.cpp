@@ -15,10 +15,11 @@ PoseError poseError(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_t
         for (const sim::Symmetry& s : symmetries) {
             if (s.kind != sim::Symmetry::Kind::kDiscrete) continue;
             const Eigen::Matrix3d g =
-                group[k] * Eigen::AngleAxisd(2 * M_PI / s.order, s.axis.normalized()).toRotationMatrix();
-            const bool known = std::any_of(group.begin(), group.end(), [&](const Eigen::Matrix3d& h) {
-                return (h - g).norm() < 1e-6;
-            });
+                group[k] *
+                Eigen::AngleAxisd(2 * M_PI / s.order, s.axis.normalized()).toRotationMatrix();
+            const bool known =
+                std::any_of(group.begin(), group.end(),
+                            [&](const Eigen::Matrix3d& h) { return (h - g).norm() < 1e-6; });
             if (!known) group.push_back(g);
         }
     }

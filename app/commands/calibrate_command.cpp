@@ -16,9 +16,11 @@ Command addCalibrateCommand(CLI::App& app) {
     };
     auto opt = std::make_shared<Options>();
     Command cmd;
-    cmd.parser = app.add_subcommand("calibrate", "Calibrate the cell (plate; sensor and robot to come)");
+    cmd.parser =
+        app.add_subcommand("calibrate", "Calibrate the cell (plate; sensor and robot to come)");
     cmd.parser->require_subcommand(1);
-    CLI::App* plate = cmd.parser->add_subcommand("plate", "Fit the plate model to an empty-plate scan");
+    CLI::App* plate =
+        cmd.parser->add_subcommand("plate", "Fit the plate model to an empty-plate scan");
     plate->add_option("--scan", opt->scan, "Recording (or PCD / SICK JSON) of the empty plate")
         ->required();
     plate->add_option("--out", opt->out, "Plate model file to write")->capture_default_str();

@@ -10,9 +10,9 @@ namespace pickcell {
 // Exit codes of pickcell (documented in README.md).
 enum ExitCode : int {
     kExitOk = 0,
-    kExitFailure = 1,     // the command ran and failed (I/O, camera, no result)
-    kExitUsage = 2,       // bad command line or configuration
-    kExitNotBuilt = 3,    // the subcommand exists but is not built yet
+    kExitFailure = 1,   // the command ran and failed (I/O, camera, no result)
+    kExitUsage = 2,     // bad command line or configuration
+    kExitNotBuilt = 3,  // the subcommand exists but is not built yet
 };
 
 struct Command {

@@ -56,9 +56,9 @@ Command addCycleCommand(CLI::App& app) {
             if (!status.ok()) throw Error("camera: " + status.message);
             const ScanResult scan = cam.grabScan();
             if (!scan.ok()) throw Error("scan: " + scan.message);
-            acquire_ms = std::chrono::duration<double, std::milli>(
-                             std::chrono::steady_clock::now() - t0)
-                             .count();
+            acquire_ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
             map = toRangeMap(scan.recording);
             source = "gige://" + acq.address + " " + cam.identity().serial;
         }
@@ -66,7 +66,8 @@ Command addCycleCommand(CLI::App& app) {
         if (acquire_ms > 0) cycle.report.stage_ms["acquire"] = acquire_ms;
         std::filesystem::create_directories(out);
         CycleHistory history((std::filesystem::path(out) / "cycles.sqlite").string());
-        cycle.report.cycle = static_cast<int>(history.last(1).empty() ? 1 : history.last(1)[0].cycle + 1);
+        cycle.report.cycle =
+            static_cast<int>(history.last(1).empty() ? 1 : history.last(1)[0].cycle + 1);
         history.append(cycle.report);
         if (!cycle.ok) {
             spdlog::error("cycle: {}", cycle.message);

@@ -91,7 +91,8 @@ Command addDemoCommand(CLI::App& app) {
         sim::DropParams drop;
         drop.parts = opt->parts;
         const sim::SceneResult scene = sim::generateScene(library, drop, opt->seed);
-        if (scene.scene.parts.empty()) throw Error("demo: scene generation failed: " + scene.message);
+        if (scene.scene.parts.empty())
+            throw Error("demo: scene generation failed: " + scene.message);
         const sim::RenderResult truth_scan = sim::render(scene.scene, library, sensor, opt->seed);
         if (!truth_scan.ok) throw Error("demo: rendering failed: " + truth_scan.message);
         const double sim_ms = msSince(t);
@@ -132,10 +133,11 @@ Command addDemoCommand(CLI::App& app) {
         std::printf("pickcell demo: %zu parts dropped (seed %llu), %zu templates of %zu parts\n",
                     scene.scene.parts.size(), static_cast<unsigned long long>(opt->seed),
                     db.entries().size(), library.names().size());
-        std::printf("scan over GigE Vision: %d x %d, %d blocks, complete after %d attempt(s) "
-                    "(%d incomplete buffers re-requested), %.0f ms\n",
-                    map.cols(), map.rows(), scan.stats.blocks, scan.stats.attempts,
-                    scan.stats.incomplete_buffers, acquire_ms);
+        std::printf(
+            "scan over GigE Vision: %d x %d, %d blocks, complete after %d attempt(s) "
+            "(%d incomplete buffers re-requested), %.0f ms\n",
+            map.cols(), map.rows(), scan.stats.blocks, scan.stats.attempts,
+            scan.stats.incomplete_buffers, acquire_ms);
         std::printf("segmentation: %d clusters, %d selected, %d occluded\n\n",
                     cycle.segmentation.counts.clusters, cycle.segmentation.counts.selected,
                     cycle.segmentation.counts.occluded);
@@ -145,16 +147,18 @@ Command addDemoCommand(CLI::App& app) {
         int wrong = 0;
         for (std::size_t i = 0; i < cycle.report.picks.size(); ++i) {
             const Pick& p = cycle.matching.picks[i];
-            const int part = majorityPart(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells);
+            const int part =
+                majorityPart(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells);
             if (part < 0) {
-                std::printf("%3d %-12s %-12s\n", cycle.report.picks[i].id, p.part.c_str(), "(none)");
+                std::printf("%3d %-12s %-12s\n", cycle.report.picks[i].id, p.part.c_str(),
+                            "(none)");
                 ++wrong;
                 continue;
             }
             const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(part)];
             const PoseError e = poseError(cycle.T_world_model[i], gt.T_world_part, gt.symmetries);
-            const bool ok = gt.name == p.part && gt.pickable && e.translation_mm < 1.0 &&
-                            e.rotation_deg < 1.0;
+            const bool ok =
+                gt.name == p.part && gt.pickable && e.translation_mm < 1.0 && e.rotation_deg < 1.0;
             wrong += ok ? 0 : 1;
             std::printf("%3d %-12s %-12s %-9s %10.3f %10.3f%s\n", cycle.report.picks[i].id,
                         p.part.c_str(), gt.name.c_str(), gt.pickable ? "yes" : "NO",
@@ -164,12 +168,15 @@ Command addDemoCommand(CLI::App& app) {
         for (const sim::PartTruth& gt : truth.parts) pickable += gt.pickable ? 1 : 0;
         std::printf("\n%zu picks, %d false; %d of %zu parts were pickable\n",
                     cycle.report.picks.size(), wrong, pickable, truth.parts.size());
-        std::printf("time: set-up %.0f ms, simulation %.0f ms, acquisition %.0f ms, "
-                    "segmentation %.1f ms, matching %.1f ms, total %.0f ms\n",
-                    setup_ms, sim_ms, acquire_ms, cycle.segmentation.ms.total,
-                    cycle.matching.seconds * 1000.0, msSince(t_start));
-        std::printf("wrote %s/ (result.json, overlay.png, clusters.ply, disparity-*.png, "
-                    "recording/, templates/)\n", out.string().c_str());
+        std::printf(
+            "time: set-up %.0f ms, simulation %.0f ms, acquisition %.0f ms, "
+            "segmentation %.1f ms, matching %.1f ms, total %.0f ms\n",
+            setup_ms, sim_ms, acquire_ms, cycle.segmentation.ms.total,
+            cycle.matching.seconds * 1000.0, msSince(t_start));
+        std::printf(
+            "wrote %s/ (result.json, overlay.png, clusters.ply, disparity-*.png, "
+            "recording/, templates/)\n",
+            out.string().c_str());
         return wrong == 0 ? kExitOk : kExitFailure;
     };
     return cmd;

@@ -27,18 +27,21 @@ Command addExportCommand(CLI::App& app) {
     Command cmd;
     cmd.parser = app.add_subcommand(
         "export", "Convert a recording, organised PCD, SICK JSON or 16-bit height map to PLY/PCD");
-    cmd.parser->add_option("input", opt->input,
-                           "Recording folder, .pcd, SICK .json, or 16-bit .png/.pgm height map")
+    cmd.parser
+        ->add_option("input", opt->input,
+                     "Recording folder, .pcd, SICK .json, or 16-bit .png/.pgm height map")
         ->required();
     cmd.parser->add_option("-o,--out", opt->output, "Output file: .ply (coloured) or .pcd")
         ->required();
     cmd.parser->add_option("--unit", opt->unit, "Length unit of a PCD input")
         ->check(CLI::IsMember({"mm", "m"}));
-    cmd.parser->add_option("--height-scale", opt->height_scale,
-                           "Height map: mm per column, per row, per count (3 numbers)")
+    cmd.parser
+        ->add_option("--height-scale", opt->height_scale,
+                     "Height map: mm per column, per row, per count (3 numbers)")
         ->expected(3);
-    cmd.parser->add_option("--height-offset", opt->height_offset,
-                           "Height map: x, y, z of cell (0, 0, value 0) in mm (3 numbers)")
+    cmd.parser
+        ->add_option("--height-offset", opt->height_offset,
+                     "Height map: x, y, z of cell (0, 0, value 0) in mm (3 numbers)")
         ->expected(3);
     cmd.parser->add_option("--missing", opt->missing, "Height map: raw value meaning no data")
         ->check(CLI::Range(0, 65535));

@@ -31,14 +31,15 @@ Command addScanCommand(CLI::App& app) {
             return status.code == CameraStatus::Code::kBadConfig ? kExitUsage : kExitFailure;
         }
         spdlog::info("camera {} {} serial {} firmware {} at {}", camera.identity().vendor,
-                     camera.identity().model, camera.identity().serial,
-                     camera.identity().firmware, camera.identity().address);
+                     camera.identity().model, camera.identity().serial, camera.identity().firmware,
+                     camera.identity().address);
         const ScanResult scan = camera.grabScan();
         if (!scan.ok()) {
-            spdlog::error("scan: {} (attempts {}, incomplete buffers {}, lost blocks {}, "
-                          "timeouts {})",
-                          scan.message, scan.stats.attempts, scan.stats.incomplete_buffers,
-                          scan.stats.lost_blocks, scan.stats.timeouts);
+            spdlog::error(
+                "scan: {} (attempts {}, incomplete buffers {}, lost blocks {}, "
+                "timeouts {})",
+                scan.message, scan.stats.attempts, scan.stats.incomplete_buffers,
+                scan.stats.lost_blocks, scan.stats.timeouts);
             return kExitFailure;
         }
         saveRecording(scan.recording, opt->out);

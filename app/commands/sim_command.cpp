@@ -6,11 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <csignal>
 
 #include "app/commands/command.h"
 #include "core/error.h"
@@ -125,7 +125,8 @@ int runServe(const ServeOptions& o) {
         sim::Scene scene;
         if (!o.scene.scene_file.empty()) {
             scene = sim::loadScene(o.scene.scene_file);
-            for (const auto& [name, path] : scene.mesh_files) library.add(sim::loadPart(name, path));
+            for (const auto& [name, path] : scene.mesh_files)
+                library.add(sim::loadPart(name, path));
         } else {
             sim::DropParams drop;
             drop.parts = o.scene.parts;

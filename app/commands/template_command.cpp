@@ -25,7 +25,8 @@ struct TemplateOptions {
 int addFromRecording(const TemplateOptions& o) {
     const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
     const RangeMap map = loadRangeMap(o.from);
-    const SegmentationResult seg = segment(map, loadPlateModel(o.plate), segmentationParams(config));
+    const SegmentationResult seg =
+        segment(map, loadPlateModel(o.plate), segmentationParams(config));
     if (!seg.ok) throw Error("template add: segmentation failed: " + seg.message);
     std::vector<int> selected;
     for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
@@ -34,9 +35,10 @@ int addFromRecording(const TemplateOptions& o) {
     int k = o.cluster;
     if (k < 0) {
         if (selected.size() != 1) {
-            spdlog::error("template add: the recording has {} selected clusters; choose one with "
-                          "--cluster K (0..{})",
-                          selected.size(), selected.empty() ? 0 : selected.size() - 1);
+            spdlog::error(
+                "template add: the recording has {} selected clusters; choose one with "
+                "--cluster K (0..{})",
+                selected.size(), selected.empty() ? 0 : selected.size() - 1);
             return kExitUsage;
         }
         k = selected.front();
@@ -61,9 +63,8 @@ int addFromRecording(const TemplateOptions& o) {
     e.source = o.from;
     TemplateDatabase db = TemplateDatabase::openOrCreate(o.db);
     const int id = db.add(e);
-    std::cout << "template " << id << " of '" << o.part << "': "
-              << countValid(e.tmpl.map) << " points from cluster " << k << " of " << o.from
-              << " -> " << o.db << "\n";
+    std::cout << "template " << id << " of '" << o.part << "': " << countValid(e.tmpl.map)
+              << " points from cluster " << k << " of " << o.from << " -> " << o.db << "\n";
     return kExitOk;
 }
 
@@ -86,8 +87,8 @@ int addFromMesh(const TemplateOptions& o) {
         TemplateEntry e = t.entry;
         e.source = o.mesh;
         const int id = db.add(e);
-        std::cout << "template " << id << " of '" << o.part << "' (" << e.face << "): "
-                  << countValid(e.tmpl.map) << " points\n";
+        std::cout << "template " << id << " of '" << o.part << "' (" << e.face
+                  << "): " << countValid(e.tmpl.map) << " points\n";
     }
     std::cout << r.message << " -> " << o.db << "\n";
     return kExitOk;
@@ -111,10 +112,11 @@ int show(const TemplateOptions& o) {
         if (e.tmpl.id != o.id) continue;
         std::cout << "id " << e.tmpl.id << "\npart " << e.tmpl.part << "\nfile " << e.file
                   << "\nface " << e.face << "\nsymmetry " << toString(e.tmpl.symmetry)
-                  << "\npoints " << templatePoints(e.tmpl).size() << "\nmap "
-                  << e.tmpl.map.cols() << " x " << e.tmpl.map.rows() << "\nsource " << e.source
-                  << "\ncreated " << e.created << " (pickcell " << e.pickcell_version << ")\n";
-        for (const Eigen::Isometry3d& g : e.tmpl.grasps) std::cout << "grasp " << formatGrasp(g) << "\n";
+                  << "\npoints " << templatePoints(e.tmpl).size() << "\nmap " << e.tmpl.map.cols()
+                  << " x " << e.tmpl.map.rows() << "\nsource " << e.source << "\ncreated "
+                  << e.created << " (pickcell " << e.pickcell_version << ")\n";
+        for (const Eigen::Isometry3d& g : e.tmpl.grasps)
+            std::cout << "grasp " << formatGrasp(g) << "\n";
         return kExitOk;
     }
     spdlog::error("template show: no template {} in {}", o.id, o.db);
@@ -128,7 +130,9 @@ Command addTemplateCommand(CLI::App& app) {
     Command cmd;
     cmd.parser = app.add_subcommand("template", "Author and inspect the template database");
     cmd.parser->require_subcommand(1);
-    auto db_option = [&](CLI::App* sub) { sub->add_option("--db", o->db, "Database folder")->required(); };
+    auto db_option = [&](CLI::App* sub) {
+        sub->add_option("--db", o->db, "Database folder")->required();
+    };
 
     CLI::App* add = cmd.parser->add_subcommand("add", "Teach a template from a recording");
     db_option(add);
@@ -145,10 +149,13 @@ Command addTemplateCommand(CLI::App& app) {
         ->check(CLI::ExistingFile);
 
     CLI::App* mesh = cmd.parser->add_subcommand(
-        "from-mesh", "Templates of every stable face of a CAD mesh, scanned by the simulated sensor");
+        "from-mesh",
+        "Templates of every stable face of a CAD mesh, scanned by the simulated sensor");
     db_option(mesh);
     mesh->add_option("--part", o->part, "Part name")->required();
-    mesh->add_option("--mesh", o->mesh, "PLY or STL mesh in mm")->required()->check(CLI::ExistingFile);
+    mesh->add_option("--mesh", o->mesh, "PLY or STL mesh in mm")
+        ->required()
+        ->check(CLI::ExistingFile);
     mesh->add_option("--faces", o->faces, "stable: the most frequent faces; all: every face found")
         ->check(CLI::IsMember({"stable", "all"}))
         ->capture_default_str();

@@ -21,10 +21,10 @@ namespace {
 
 struct Connection {
     int fd = -1;
-    std::string in;             // bytes received, not yet a full line
-    std::string out;            // bytes to send
-    bool discarding = false;    // inside an oversized line: drop until newline
-    bool closing = false;       // close once `out` is sent (QUIT)
+    std::string in;           // bytes received, not yet a full line
+    std::string out;          // bytes to send
+    bool discarding = false;  // inside an oversized line: drop until newline
+    bool closing = false;     // close once `out` is sent (QUIT)
     ReplyFormat format = ReplyFormat::kJson;
 };
 
@@ -45,8 +45,8 @@ struct CellServer::Impl {
     // Owned by the I/O thread.
     std::map<int, Connection> connections;  // by connection id
     int next_id = 1;
-    CycleReport last;                       // last finished cycle
-    std::set<int> picked;                   // pick ids of `last` already taken
+    CycleReport last;      // last finished cycle
+    std::set<int> picked;  // pick ids of `last` already taken
     int cycles = 0;
     std::string last_error;
 
@@ -55,7 +55,7 @@ struct CellServer::Impl {
     std::thread worker;
     bool busy = false;
     bool finished = false;
-    int requester = 0;     // connection id that sent TRIGGER
+    int requester = 0;  // connection id that sent TRIGGER
     CycleReport result;
 
     void ioLoop();
@@ -145,13 +145,16 @@ void CellServer::Impl::ioLoop() {
             if (alive && (fds[k + 2].revents & (POLLIN | POLLHUP))) alive = readFrom(ids[k], c);
             if (alive && !c.out.empty()) {
                 const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL);
-                if (n > 0) c.out.erase(0, static_cast<std::size_t>(n));
-                else if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) alive = false;
+                if (n > 0)
+                    c.out.erase(0, static_cast<std::size_t>(n));
+                else if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)
+                    alive = false;
             }
             if (alive && c.closing && c.out.empty()) alive = false;
             if (!alive) {
                 ::close(c.fd);
-                connections.erase(it);  // a pending TRIGGER reply is dropped, the cycle still counts
+                connections.erase(
+                    it);  // a pending TRIGGER reply is dropped, the cycle still counts
             }
         }
     }
@@ -212,7 +215,9 @@ void CellServer::Impl::handleLine(int id, Connection& c, const std::string& line
         return;
     }
     switch (req->verb) {
-        case Verb::kPing: send(c, formatOkReply("PING", "PONG", c.format)); break;
+        case Verb::kPing:
+            send(c, formatOkReply("PING", "PONG", c.format));
+            break;
         case Verb::kQuit:
             send(c, formatOkReply("QUIT", "bye", c.format));
             c.closing = true;
@@ -222,7 +227,9 @@ void CellServer::Impl::handleLine(int id, Connection& c, const std::string& line
             send(c, formatOkReply("FORMAT", req->format == ReplyFormat::kJson ? "JSON" : "CSV",
                                   c.format));
             break;
-        case Verb::kStatus: send(c, formatStatusReply(isBusy(), cycles, last_error, c.format)); break;
+        case Verb::kStatus:
+            send(c, formatStatusReply(isBusy(), cycles, last_error, c.format));
+            break;
         case Verb::kResult:
             if (cycles == 0) {
                 send(c, formatErrorReply("NO_RESULT", "no cycle has run yet", c.format));
@@ -247,14 +254,15 @@ void CellServer::Impl::handleLine(int id, Connection& c, const std::string& line
                 if (p.id == req->pick_id) pick = &p;
             }
             if (!last.ok || !pick) {
-                send(c, formatErrorReply("UNKNOWN_PICK",
-                                         "pick " + std::to_string(req->pick_id) +
-                                             " is not in the last result",
-                                         c.format));
+                send(c, formatErrorReply(
+                            "UNKNOWN_PICK",
+                            "pick " + std::to_string(req->pick_id) + " is not in the last result",
+                            c.format));
             } else if (picked.count(pick->id)) {
-                send(c, formatErrorReply("ALREADY_PICKED",
-                                         "pick " + std::to_string(pick->id) + " was reported already",
-                                         c.format));
+                send(c,
+                     formatErrorReply("ALREADY_PICKED",
+                                      "pick " + std::to_string(pick->id) + " was reported already",
+                                      c.format));
             } else {
                 const std::string error = on_picked ? on_picked(*pick) : std::string();
                 if (!error.empty()) {

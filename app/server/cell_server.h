@@ -18,15 +18,15 @@ namespace pickcell {
 
 struct CellServerOptions {
     std::string address = "127.0.0.1";  // listen address (IPv4)
-    int port = 5020;                     // 0 = any free port (tests)
+    int port = 5020;                    // 0 = any free port (tests)
     ReplyFormat default_format = ReplyFormat::kJson;
     RotationConvention rotation = RotationConvention::kZyxDeg;
-    std::size_t max_line_bytes = 4096;   // longer lines get an error reply and are discarded
+    std::size_t max_line_bytes = 4096;  // longer lines get an error reply and are discarded
     int max_clients = 32;
 };
 
 class CellServer {
-public:
+  public:
     // run_cycle runs one pick cycle (on the worker thread). on_picked tells the
     // cell that the robot removed a pick of the last result; it returns an
     // error message, empty on success.
@@ -44,7 +44,7 @@ public:
     void stop();
     int port() const { return bound_port_; }  // the real port after start()
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     int bound_port_ = 0;

@@ -71,7 +71,8 @@ void CycleHistory::append(const CycleReport& r) {
     if (sqlite3_prepare_v2(db_, sql, -1, &st.s, nullptr) != SQLITE_OK) {
         throw FileError(path_, std::string("cycle history: ") + sqlite3_errmsg(db_));
     }
-    const std::string time = utcNowIso8601(), picks_text = picks.dump(), stages_text = stages.dump();
+    const std::string time = utcNowIso8601(), picks_text = picks.dump(),
+                      stages_text = stages.dump();
     sqlite3_bind_text(st.s, 1, time.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st.s, 2, r.cycle);
     sqlite3_bind_text(st.s, 3, r.source.c_str(), -1, SQLITE_TRANSIENT);
@@ -82,8 +83,8 @@ void CycleHistory::append(const CycleReport& r) {
     sqlite3_bind_text(st.s, 8, picks_text.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_text(st.s, 9, stages_text.c_str(), -1, SQLITE_TRANSIENT);
     if (sqlite3_step(st.s) != SQLITE_DONE) {
-        throw FileError(path_, std::string("cannot append to the cycle history: ") +
-                                   sqlite3_errmsg(db_));
+        throw FileError(path_,
+                        std::string("cannot append to the cycle history: ") + sqlite3_errmsg(db_));
     }
 }
 
@@ -117,7 +118,8 @@ std::vector<HistoryEntry> CycleHistory::last(int n) const {
         out.push_back(std::move(e));
     }
     if (rc != SQLITE_DONE) {
-        throw FileError(path_, std::string("cannot read the cycle history: ") + sqlite3_errmsg(db_));
+        throw FileError(path_,
+                        std::string("cannot read the cycle history: ") + sqlite3_errmsg(db_));
     }
     return out;
 }

@@ -12,7 +12,7 @@ namespace pickcell {
 
 struct HistoryEntry {
     int64_t row_id = 0;
-    std::string time_utc;     // ISO 8601
+    std::string time_utc;  // ISO 8601
     int cycle = 0;
     std::string source;
     bool ok = false;
@@ -24,7 +24,7 @@ struct HistoryEntry {
 };
 
 class CycleHistory {
-public:
+  public:
     // Opens or creates the database; throws FileError naming the file.
     explicit CycleHistory(const std::string& path);
     ~CycleHistory();
@@ -34,7 +34,7 @@ public:
     void append(const CycleReport& report);
     std::vector<HistoryEntry> last(int n) const;  // newest first
 
-private:
+  private:
     sqlite3* db_ = nullptr;
     std::string path_;
 };

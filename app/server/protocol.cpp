@@ -34,10 +34,14 @@ std::string csvSafe(std::string s) {
 
 const char* conventionName(RotationConvention c) {
     switch (c) {
-        case RotationConvention::kXyzDeg: return "xyz_deg";
-        case RotationConvention::kZyxDeg: return "zyx_deg";
-        case RotationConvention::kQuaternion: return "quaternion";
-        case RotationConvention::kRotVec: return "rotvec";
+        case RotationConvention::kXyzDeg:
+            return "xyz_deg";
+        case RotationConvention::kZyxDeg:
+            return "zyx_deg";
+        case RotationConvention::kQuaternion:
+            return "quaternion";
+        case RotationConvention::kRotVec:
+            return "rotvec";
     }
     return "?";
 }
@@ -77,13 +81,19 @@ std::optional<Request> parseRequest(const std::string& raw, std::string* why) {
     }
     Request r;
     const bool no_arg = arg.empty();
-    if (word == "TRIGGER" && no_arg) r.verb = Verb::kTrigger;
-    else if (word == "RESULT" && no_arg) r.verb = Verb::kResult;
-    else if (word == "STATUS" && no_arg) r.verb = Verb::kStatus;
-    else if (word == "PING" && no_arg) r.verb = Verb::kPing;
-    else if (word == "QUIT" && no_arg) r.verb = Verb::kQuit;
+    if (word == "TRIGGER" && no_arg)
+        r.verb = Verb::kTrigger;
+    else if (word == "RESULT" && no_arg)
+        r.verb = Verb::kResult;
+    else if (word == "STATUS" && no_arg)
+        r.verb = Verb::kStatus;
+    else if (word == "PING" && no_arg)
+        r.verb = Verb::kPing;
+    else if (word == "QUIT" && no_arg)
+        r.verb = Verb::kQuit;
     else if (word == "PICKED") {
-        if (arg.empty() || arg.size() > 9 || arg.find_first_not_of("0123456789") != std::string::npos) {
+        if (arg.empty() || arg.size() > 9 ||
+            arg.find_first_not_of("0123456789") != std::string::npos) {
             return fail("PICKED needs a pick id (a positive integer)");
         }
         r.verb = Verb::kPicked;
@@ -149,8 +159,8 @@ std::string formatCycleReply(const char* verb, const CycleReport& report, ReplyF
     if (!report.ok) return formatErrorReply("CYCLE", report.error, f);
     if (f == ReplyFormat::kCsv) {
         // PICKS,<cycle>,<n>{,<id>,<part>,<x>,<y>,<z>,<r1>,<r2>,<r3>[,<r4>],<OF>,<EF>}
-        std::string out = "PICKS," + std::to_string(report.cycle) + "," +
-                          std::to_string(report.picks.size());
+        std::string out =
+            "PICKS," + std::to_string(report.cycle) + "," + std::to_string(report.picks.size());
         for (const RobotPick& p : report.picks) {
             const Eigen::Isometry3d& T = robotTarget(p);
             out += "," + std::to_string(p.id) + "," + csvSafe(p.part);
@@ -185,8 +195,7 @@ std::string formatCycleReply(const char* verb, const CycleReport& report, ReplyF
     return j.dump();
 }
 
-std::string formatStatusReply(bool busy, int cycles, const std::string& last_error,
-                              ReplyFormat f) {
+std::string formatStatusReply(bool busy, int cycles, const std::string& last_error, ReplyFormat f) {
     if (f == ReplyFormat::kCsv) {
         return std::string("STATUS,") + (busy ? "BUSY" : "IDLE") + "," + std::to_string(cycles) +
                "," + csvSafe(last_error);
@@ -203,8 +212,7 @@ std::string formatOkReply(const char* verb, const std::string& detail, ReplyForm
     return nlohmann::json{{"reply", "ok"}, {"command", verb}, {"detail", detail}}.dump();
 }
 
-std::string formatErrorReply(const std::string& code, const std::string& message,
-                             ReplyFormat f) {
+std::string formatErrorReply(const std::string& code, const std::string& message, ReplyFormat f) {
     if (f == ReplyFormat::kCsv) return "ERR," + code + "," + csvSafe(message);
     // nlohmann::json refuses invalid UTF-8 with an exception; replace it instead.
     return nlohmann::json{{"reply", "error"}, {"code", code}, {"message", message}}.dump(

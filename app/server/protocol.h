@@ -14,7 +14,7 @@ enum class RotationConvention { kXyzDeg, kZyxDeg, kQuaternion, kRotVec };
 
 struct Request {
     Verb verb = Verb::kPing;
-    int pick_id = 0;                    // PICKED <id>
+    int pick_id = 0;                          // PICKED <id>
     ReplyFormat format = ReplyFormat::kJson;  // FORMAT JSON|CSV
 };
 

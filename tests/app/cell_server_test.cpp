@@ -21,7 +21,7 @@ using namespace std::chrono_literals;
 
 // A blocking line client with a receive timeout, as a robot controller would use.
 class Client {
-public:
+  public:
     explicit Client(int port) {
         fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
         sockaddr_in a{};
@@ -73,7 +73,7 @@ public:
         return nlohmann::json::parse(ask(request));
     }
 
-private:
+  private:
     int fd_ = -1;
     bool connected_ = false;
     std::string buf_;
@@ -101,7 +101,7 @@ CycleReport twoPicks() {
 }
 
 class Server : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { startServer(); }
     void startServer() {
         CellServerOptions o;
@@ -253,23 +253,25 @@ TEST(Rotation, ConventionsRebuildTheMatrix) {
     EXPECT_NEAR(zyx[1], -0.5 / d, 1e-9);
     EXPECT_NEAR(zyx[2], 1.1 / d, 1e-9);
     const auto xyz = rotationValues(R, RotationConvention::kXyzDeg);
-    const Eigen::Matrix3d Rxyz = (rot(Eigen::Vector3d::UnitX(), xyz[0] * d) *
-                                  rot(Eigen::Vector3d::UnitY(), xyz[1] * d) *
-                                  rot(Eigen::Vector3d::UnitZ(), xyz[2] * d))
-                                     .toRotationMatrix();
+    const Eigen::Matrix3d Rxyz =
+        (rot(Eigen::Vector3d::UnitX(), xyz[0] * d) * rot(Eigen::Vector3d::UnitY(), xyz[1] * d) *
+         rot(Eigen::Vector3d::UnitZ(), xyz[2] * d))
+            .toRotationMatrix();
     EXPECT_TRUE(Rxyz.isApprox(R, 1e-12));
     const auto q = rotationValues(R, RotationConvention::kQuaternion);
     EXPECT_GE(q[0], 0.0);
     EXPECT_TRUE(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix().isApprox(R, 1e-12));
     const auto v = rotationValues(R, RotationConvention::kRotVec);
     const Eigen::Vector3d rv(v[0], v[1], v[2]);
-    EXPECT_TRUE(Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix().isApprox(R, 1e-12));
+    EXPECT_TRUE(
+        Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix().isApprox(R, 1e-12));
 }
 
 TEST(ServerStart, BindFailureNamesTheAddress) {
     CellServerOptions o;
     o.address = "not-an-ip";
-    CellServer s(o, [] { return CycleReport{}; }, nullptr);
+    CellServer s(
+        o, [] { return CycleReport{}; }, nullptr);
     try {
         s.start();
         FAIL() << "start() succeeded";

@@ -21,12 +21,13 @@ using CliRun = testing::PickcellRun;
 CliRun pickcell(const std::string& args) { return testing::runPickcell(args); }
 
 class Cli : public testing::TempDirTest {
-protected:
+  protected:
 };
 
 TEST_F(Cli, ExportsARealPcdToPly) {
-    const CliRun r = pickcell("export " + kData + "/pcl_milk/milk_cartoon_all_small_clorox.pcd --unit m -o " +
-                           path("milk.ply"));
+    const CliRun r =
+        pickcell("export " + kData + "/pcl_milk/milk_cartoon_all_small_clorox.pcd --unit m -o " +
+                 path("milk.ply"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     pcl::PointCloud<pcl::PointXYZRGB> cloud;
     ASSERT_EQ(pcl::io::loadPLYFile(path("milk.ply"), cloud), 0);
@@ -37,14 +38,15 @@ TEST_F(Cli, ExportsARealPcdToPly) {
 }
 
 TEST_F(Cli, ExportsARecordingAndASickHeightMap) {
-    const CliRun sim = pickcell("sim render --seed 3 --parts 2 --profiles 200 --columns 300 --out " +
-                                path("rec"));
+    const CliRun sim =
+        pickcell("sim render --seed 3 --parts 2 --profiles 200 --columns 300 --out " + path("rec"));
     ASSERT_EQ(sim.exit_code, 0) << sim.output;
     const CliRun a = pickcell("export " + path("rec") + " -o " + path("rec.pcd"));
     ASSERT_EQ(a.exit_code, 0) << a.output;
     EXPECT_EQ(loadOrganisedPcd(path("rec.pcd")).cols(), 300);
     EXPECT_EQ(loadOrganisedPcd(path("rec.pcd")).rows(), 200);
-    const CliRun b = pickcell("export " + kData + "/sick_blob_features/image.json -o " + path("b.ply"));
+    const CliRun b =
+        pickcell("export " + kData + "/sick_blob_features/image.json -o " + path("b.ply"));
     ASSERT_EQ(b.exit_code, 0) << b.output;
     EXPECT_NE(b.output.find("464786 valid points"), std::string::npos) << b.output;
 }
@@ -56,8 +58,8 @@ TEST_F(Cli, BadInputGivesAClearMessageAndExitCode) {
     EXPECT_NE(r.output.find("broken.pcd: not a readable PCD"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(path("x.ply")));
 
-    const CliRun wrong_out = pickcell("export " + kData + "/sick_blob_features/image.json -o " +
-                                   path("x.txt"));
+    const CliRun wrong_out =
+        pickcell("export " + kData + "/sick_blob_features/image.json -o " + path("x.txt"));
     EXPECT_EQ(wrong_out.exit_code, 2);
     EXPECT_NE(wrong_out.output.find(".ply or .pcd"), std::string::npos);
 
@@ -80,22 +82,22 @@ TEST_F(Cli, ConfigCheckAndDefaults) {
 // cycle replayed on the teaching scan itself (the pose must be the identity).
 TEST_F(Cli, CalibrateTeachAndReplayACycle) {
     ASSERT_EQ(pickcell("sim render --parts 0 --seed 1 --out " + path("empty")).exit_code, 0);
-    const CliRun plate = pickcell("calibrate plate --scan " + path("empty") + " --out " +
-                                  path("plate.yaml"));
+    const CliRun plate =
+        pickcell("calibrate plate --scan " + path("empty") + " --out " + path("plate.yaml"));
     ASSERT_EQ(plate.exit_code, 0) << plate.output;
     ASSERT_EQ(pickcell("sim render --parts 1 --placement separated --seed 2 --out " + path("one"))
                   .exit_code,
               0);
-    const CliRun add = pickcell("template add --db " + path("db") + " --part thing --from " +
-                                path("one") + " --plate " + path("plate.yaml") +
-                                " --grasp 1,2,3,0,0,90 --symmetry none");
+    const CliRun add =
+        pickcell("template add --db " + path("db") + " --part thing --from " + path("one") +
+                 " --plate " + path("plate.yaml") + " --grasp 1,2,3,0,0,90 --symmetry none");
     ASSERT_EQ(add.exit_code, 0) << add.output;
     const CliRun list = pickcell("template list --db " + path("db"));
     EXPECT_NE(list.output.find("thing"), std::string::npos) << list.output;
 
-    const CliRun cycle = pickcell("cycle --templates " + path("db") + " --plate " +
-                                  path("plate.yaml") + " --replay " + path("one") + " --out " +
-                                  path("res"));
+    const CliRun cycle =
+        pickcell("cycle --templates " + path("db") + " --plate " + path("plate.yaml") +
+                 " --replay " + path("one") + " --out " + path("res"));
     ASSERT_EQ(cycle.exit_code, 0) << cycle.output;
     std::ifstream in(path("res/result.json"));
     const std::string json(std::istreambuf_iterator<char>(in), {});
@@ -106,15 +108,16 @@ TEST_F(Cli, CalibrateTeachAndReplayACycle) {
     const std::size_t pose = json.find("\"T_world_part\"");
     ASSERT_NE(pose, std::string::npos) << json;
     for (const char* k : {"x", "y", "z"}) EXPECT_NEAR(number(k, pose), 0.0, 0.01) << k;
-    for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg"}) EXPECT_NEAR(number(k, pose), 0.0, 0.01) << k;
+    for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg"})
+        EXPECT_NEAR(number(k, pose), 0.0, 0.01) << k;
     EXPECT_TRUE(fs::exists(path("res/overlay.png")));
     EXPECT_NE(pickcell("history --out " + path("res")).output.find(" yes "), std::string::npos);
 
     EXPECT_EQ(pickcell("template remove --db " + path("db") + " --id 1").exit_code, 0);
     EXPECT_EQ(pickcell("template remove --db " + path("db") + " --id 1").exit_code, 1);
-    const CliRun none = pickcell("cycle --templates " + path("db") + " --plate " +
-                                 path("plate.yaml") + " --replay " + path("one") + " --out " +
-                                 path("res2"));
+    const CliRun none =
+        pickcell("cycle --templates " + path("db") + " --plate " + path("plate.yaml") +
+                 " --replay " + path("one") + " --out " + path("res2"));
     EXPECT_EQ(none.exit_code, 1);
     EXPECT_NE(none.output.find("no templates"), std::string::npos) << none.output;
 }

@@ -14,7 +14,7 @@ namespace pickcell {
 namespace {
 
 class History : public testing::TempDirTest {
-protected:
+  protected:
 };
 
 TEST_F(History, AppendsAndListsNewestFirstAcrossReopen) {

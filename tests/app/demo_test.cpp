@@ -19,7 +19,7 @@ using DemoRun = pickcell::testing::PickcellRun;
 DemoRun run(const std::string& args) { return pickcell::testing::runPickcell(args); }
 
 class Demo : public ::testing::Test {
-protected:
+  protected:
     static void SetUpTestSuite() {
         dir_ = fs::temp_directory_path() / ("pickcell-demo-" + std::to_string(::getpid()));
         fs::remove_all(dir_);

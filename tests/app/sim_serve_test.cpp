@@ -17,8 +17,8 @@ namespace {
 class SimServe : public testing::TempDirTest {};
 
 TEST_F(SimServe, ClientsScanTheSimulatedSceneThenSigtermStopsIt) {
-    testing::ServedProcess camera({PICKCELL_BINARY, "-q", "sim", "serve", "--seed", "2",
-                                   "--parts", "3", "--serial", "SERVE1"});
+    testing::ServedProcess camera({PICKCELL_BINARY, "-q", "sim", "serve", "--seed", "2", "--parts",
+                                   "3", "--serial", "SERVE1"});
     ASSERT_EQ(camera.firstLine(), "READY 127.0.0.1 SERVE1\n");
 
     const testing::PickcellRun arv = testing::runCommand(

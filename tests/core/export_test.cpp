@@ -16,7 +16,7 @@ namespace pickcell {
 namespace {
 
 class ExportFiles : public testing::TempDirTest {
-protected:
+  protected:
 };
 
 TEST_F(ExportFiles, OrganisedPcdRoundTripsExactly) {

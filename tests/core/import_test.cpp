@@ -20,7 +20,7 @@ namespace {
 const std::string kData = PICKCELL_SHARED_DATA;
 
 class ImportFiles : public testing::TempDirTest {
-protected:
+  protected:
 };
 
 template <class F>
@@ -36,7 +36,8 @@ std::string errorOf(F&& f) {
 pcl::PointCloud<pcl::PointXYZ> smallOrganisedCloud() {
     pcl::PointCloud<pcl::PointXYZ> cloud(4, 3);  // width 4, height 3
     for (uint32_t r = 0; r < 3; ++r) {
-        for (uint32_t c = 0; c < 4; ++c) cloud.at(c, r) = pcl::PointXYZ(0.5f * c, 0.25f * r, 1.f + c * r);
+        for (uint32_t c = 0; c < 4; ++c)
+            cloud.at(c, r) = pcl::PointXYZ(0.5f * c, 0.25f * r, 1.f + c * r);
     }
     const float nan = std::numeric_limits<float>::quiet_NaN();
     cloud.at(1, 2) = pcl::PointXYZ(nan, nan, nan);
@@ -193,8 +194,8 @@ TEST(Base64, DecodesAndRejects) {
     EXPECT_EQ(*decodeBase64("TWFu"), (std::vector<uint8_t>{'M', 'a', 'n'}));
     EXPECT_EQ(*decodeBase64("TWE="), (std::vector<uint8_t>{'M', 'a'}));
     EXPECT_EQ(*decodeBase64("TQ=="), (std::vector<uint8_t>{'M'}));
-    EXPECT_FALSE(decodeBase64("TWF"));    // bad length
-    EXPECT_FALSE(decodeBase64("TW#u"));   // bad symbol
+    EXPECT_FALSE(decodeBase64("TWF"));                   // bad length
+    EXPECT_FALSE(decodeBase64("TW#u"));                  // bad symbol
     EXPECT_FALSE(decodeBase64("TQ==TQ==").has_value());  // data after padding
 }
 
@@ -202,8 +203,9 @@ TEST(Import, LoadRangeMapDispatchesByKind) {
     EXPECT_EQ(loadRangeMap(kData + "/sick_blob_features/image.json").cols(), 744);
     EXPECT_EQ(loadRangeMap(kData + "/pcl_milk/milk_cartoon_all_small_clorox.pcd", 1000.0).rows(),
               480);
-    EXPECT_NE(errorOf([&] { loadRangeMap(kData + "/sick_pointcloud_matching/data.ply"); })
-                  .find("unknown kind"),
+    EXPECT_NE(errorOf([&] {
+                  loadRangeMap(kData + "/sick_pointcloud_matching/data.ply");
+              }).find("unknown kind"),
               std::string::npos);
 }
 

@@ -17,7 +17,7 @@ namespace pickcell {
 namespace {
 
 class RecordingFiles : public testing::TempDirTest {
-protected:
+  protected:
     RecordingFiles() : TempDirTest(false) {}
     // Expects loadRecording to fail with a message containing `what`.
     void expectLoadError(const std::string& what) {
@@ -98,12 +98,12 @@ TEST_F(RecordingFiles, SidecarErrorsNameTheKey) {
     write("recording.yaml", std::regex_replace(good, std::regex("  rows: 40\n"), ""));
     expectLoadError("missing key 'raw.rows'");
 
-    write("recording.yaml", std::regex_replace(good, std::regex("format_version: 1"),
-                                                   "format_version: 9"));
+    write("recording.yaml",
+          std::regex_replace(good, std::regex("format_version: 1"), "format_version: 9"));
     expectLoadError("format_version 9 is not supported");
 
-    write("recording.yaml", std::regex_replace(good, std::regex("roi_offset: 64"),
-                                                   "roi_offset: sixty"));
+    write("recording.yaml",
+          std::regex_replace(good, std::regex("roi_offset: 64"), "roi_offset: sixty"));
     expectLoadError("'scan.roi_offset' has a value of the wrong type");
 
     write("recording.yaml", good.substr(0, good.size() / 2));  // truncated sidecar
@@ -116,8 +116,8 @@ TEST_F(RecordingFiles, SidecarErrorsNameTheKey) {
 TEST_F(RecordingFiles, RowListOfWrongLengthIsRefused) {
     saveRecording(testing::makeRecording(), dir_.string());
     const std::string good = read("recording.yaml");
-    write("recording.yaml", std::regex_replace(good, std::regex("encoder: \\[1000, "),
-                                                   "encoder: ["));
+    write("recording.yaml",
+          std::regex_replace(good, std::regex("encoder: \\[1000, "), "encoder: ["));
     expectLoadError("'rows.encoder' has 39 entries, expected 40");
 }
 
@@ -129,7 +129,7 @@ TEST_F(RecordingFiles, InconsistentRecordingIsNotWritten) {
 }
 
 TEST(Recording, ChecksumIsFnv1a64OfLittleEndianBytes) {
-    EXPECT_EQ(rawChecksum({}), "cbf29ce484222325");  // FNV-1a 64 offset basis
+    EXPECT_EQ(rawChecksum({}), "cbf29ce484222325");   // FNV-1a 64 offset basis
     EXPECT_NE(rawChecksum({1}), rawChecksum({256}));  // byte order matters
 }
 

@@ -33,7 +33,7 @@ Template washer() {
 }
 
 class Database : public testing::TempDirTest {
-protected:
+  protected:
     Database() : TempDirTest(false) {}
     std::string openError() {
         try {
@@ -134,11 +134,11 @@ TEST_F(Database, BadEntriesAreNamed) {
     const std::string good = read("templates.yaml");
     write("templates.yaml", std::regex_replace(good, std::regex("continuous:z"), "spiral"));
     EXPECT_NE(openError().find("entry 1 (id 1): 'symmetry' must be"), std::string::npos);
-    write("templates.yaml", std::regex_replace(good, std::regex("file: washer-1.pcd"),
-                                               "file: ../../etc/passwd"));
+    write("templates.yaml",
+          std::regex_replace(good, std::regex("file: washer-1.pcd"), "file: ../../etc/passwd"));
     EXPECT_NE(openError().find("plain file name"), std::string::npos);
-    write("templates.yaml", std::regex_replace(good, std::regex("(grasps:\n +- )[^\n]+"),
-                                               "$011,2,3,4,5"));
+    write("templates.yaml",
+          std::regex_replace(good, std::regex("(grasps:\n +- )[^\n]+"), "$011,2,3,4,5"));
     EXPECT_NE(openError().find("is not x,y,z,roll,pitch,yaw"), std::string::npos);
     fs::remove(fs::path(dir_) / "washer-1.pcd");
     write("templates.yaml", good);
