@@ -110,6 +110,7 @@ class Server : public ::testing::Test {
         server_ = std::make_unique<CellServer>(
             o,
             [this] {
+                ++cycles_started_;
                 std::unique_lock<std::mutex> lock(gate_mutex_);
                 gate_cv_.wait(lock, [this] { return open_gate_; });
                 ++cycles_run_;
@@ -121,6 +122,15 @@ class Server : public ::testing::Test {
                 return std::string();
             });
         server_->start();
+    }
+    void closeGate() {
+        std::lock_guard<std::mutex> lock(gate_mutex_);
+        open_gate_ = false;
+    }
+    // Waits (up to 3 s) until the server has started `n` cycles.
+    bool waitForCycleStart(int n) {
+        for (int i = 0; i < 300 && cycles_started_ < n; ++i) std::this_thread::sleep_for(10ms);
+        return cycles_started_ >= n;
     }
     void openGate() {
         std::lock_guard<std::mutex> lock(gate_mutex_);
@@ -138,6 +148,7 @@ class Server : public ::testing::Test {
     bool open_gate_ = true;
     bool fail_next_ = false;
     std::atomic<int> cycles_run_{0};
+    std::atomic<int> cycles_started_{0};
     std::vector<int> picked_;
 };
 
@@ -181,10 +192,10 @@ TEST_F(Server, CsvFormatIsFixedFields) {
 }
 
 TEST_F(Server, TriggerDuringACycleIsBusyAndPingStillAnswers) {
-    open_gate_ = false;
+    closeGate();
     Client a(server_->port()), b(server_->port());
     a.sendRaw("TRIGGER\n");
-    std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(waitForCycleStart(1));
     EXPECT_EQ(b.askJson("TRIGGER")["code"], "BUSY");
     EXPECT_EQ(b.askJson("PICKED 1")["code"], "BUSY");
     EXPECT_EQ(b.askJson("STATUS")["state"], "busy");
@@ -225,17 +236,23 @@ TEST_F(Server, FailedCycleIsAnErrorReplyAndNoPicks) {
 }
 
 TEST_F(Server, DisconnectMidCycleAndManyClients) {
-    open_gate_ = false;
+    closeGate();
     {
         Client a(server_->port());
         a.sendRaw("TRIGGER\n");
-        std::this_thread::sleep_for(50ms);
+        ASSERT_TRUE(waitForCycleStart(1));
     }  // gone before the reply
     openGate();
     std::vector<std::unique_ptr<Client>> clients;
     for (int i = 0; i < 20; ++i) clients.push_back(std::make_unique<Client>(server_->port()));
     for (auto& c : clients) EXPECT_EQ(c->askJson("PING")["detail"], "PONG");
-    EXPECT_EQ(clients[3]->askJson("STATUS")["cycles"], 1);  // the orphaned cycle finished
+    // The orphaned cycle finishes and counts.
+    int cycles = 0;
+    for (int i = 0; i < 300 && cycles < 1; ++i) {
+        cycles = clients[3]->askJson("STATUS")["cycles"];
+        if (cycles < 1) std::this_thread::sleep_for(10ms);
+    }
+    EXPECT_EQ(cycles, 1);
     Client q(server_->port());
     EXPECT_EQ(q.askJson("QUIT")["detail"], "bye");
     EXPECT_EQ(q.line(500ms), "");  // closed by the server
