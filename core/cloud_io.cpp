@@ -100,7 +100,7 @@ cv::Mat zImage(const RangeMap& map) {
     return img;
 }
 
-RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
+pcl::PointCloud<pcl::PointXYZ> loadPcdCloud(const std::string& path) {
     if (!std::filesystem::is_regular_file(path)) throw FileError(path, "no such file");
     pcl::PCLPointCloud2 blob;
     {
@@ -128,10 +128,6 @@ RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
             throw FileError(path, "not a readable PCD file (corrupt, truncated or wrong header)");
         }
     }
-    if (blob.height <= 1) {
-        throw FileError(path, "PCD is not organised (height " + std::to_string(blob.height) +
-                                  "): a range map needs width x height cells");
-    }
     if (static_cast<std::size_t>(blob.width) * blob.height * blob.point_step != blob.data.size()) {
         throw FileError(path, "PCD data size does not match its header");
     }
@@ -142,7 +138,22 @@ RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
     }
     pcl::PointCloud<pcl::PointXYZ> cloud;
     pcl::fromPCLPointCloud2(blob, cloud);
+    return cloud;
+}
+
+RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm) {
+    const pcl::PointCloud<pcl::PointXYZ> cloud = loadPcdCloud(path);
+    if (cloud.height <= 1) {
+        throw FileError(path, "PCD is not organised (height " + std::to_string(cloud.height) +
+                                  "): a range map needs width x height cells");
+    }
     return fromPcl(cloud, unit_to_mm);
+}
+
+std::string lowerCaseExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext;
 }
 
 void savePcd(const RangeMap& map, const std::string& path) {

@@ -30,6 +30,10 @@ void estimateGrid(RangeMap& map);
 
 // --- import -----------------------------------------------------------------
 
+// Any PCD with x, y, z (ascii, binary or binary_compressed), organised or not,
+// validated before PCL parses it. Throws FileError naming the problem.
+pcl::PointCloud<pcl::PointXYZ> loadPcdCloud(const std::string& path);
+
 // Organised PCD (ascii, binary or binary_compressed, as PCL writes them).
 // Throws FileError if the file is unreadable, corrupt, truncated or unorganised.
 RangeMap loadOrganisedPcd(const std::string& path, double unit_to_mm = 1.0);
@@ -53,6 +57,9 @@ Recording loadSickJson(const std::string& path);
 // Any supported source, by its kind: a recording folder, .pcd, .json (SICK).
 // unit_to_mm applies to PCD only.
 RangeMap loadRangeMap(const std::string& path, double unit_to_mm = 1.0);
+
+// The file's extension in lower case, with its dot (".pcd"), or "".
+std::string lowerCaseExtension(const std::string& path);
 
 // --- export -----------------------------------------------------------------
 

@@ -14,12 +14,6 @@ namespace fs = std::filesystem;
 namespace pickcell {
 namespace {
 
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return ext;
-}
-
 // The recording a height map stands for: x and z linear in column and value,
 // y linear in row (no stage metadata in a plain image).
 Recording heightMapAsRecording(int rows, int cols, std::vector<uint16_t> raw,
@@ -152,7 +146,7 @@ Recording loadSickJson(const std::string& path) {
 
 RangeMap loadRangeMap(const std::string& path, double unit_to_mm) {
     if (fs::is_directory(path)) return toRangeMap(loadRecording(path));
-    const std::string ext = lowerExtension(path);
+    const std::string ext = lowerCaseExtension(path);
     if (ext == ".pcd") return loadOrganisedPcd(path, unit_to_mm);
     if (ext == ".json") return toRangeMap(loadSickJson(path));
     if (!fs::exists(path)) throw FileError(path, "no such file or recording");

@@ -60,19 +60,7 @@ std::string pcdBytes(const Template& t, const std::string& tmp_path) {
 }
 
 void loadTemplateFile(TemplateEntry& e, const std::string& path, const YAML::Node& node) {
-    pcl::PCLPointCloud2 blob;
-    pcl::PCDReader reader;
-    const pcl::console::VERBOSITY_LEVEL old = pcl::console::getVerbosityLevel();
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-    int rc = -1;
-    try {
-        rc = reader.read(path, blob);
-    } catch (const pcl::PCLException&) {
-    }
-    pcl::console::setVerbosityLevel(old);
-    if (rc < 0) throw FileError(path, "template file is not a readable PCD");
-    pcl::PointCloud<pcl::PointXYZ> cloud;
-    pcl::fromPCLPointCloud2(blob, cloud);
+    const pcl::PointCloud<pcl::PointXYZ> cloud = loadPcdCloud(path);
     if (cloud.height > 1) {
         e.tmpl.map = fromPcl(cloud);
         // The nominal grid is the taught one, not an estimate.

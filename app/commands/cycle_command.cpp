@@ -66,8 +66,8 @@ Command addCycleCommand(CLI::App& app) {
         if (acquire_ms > 0) cycle.report.stage_ms["acquire"] = acquire_ms;
         std::filesystem::create_directories(out);
         CycleHistory history((std::filesystem::path(out) / "cycles.sqlite").string());
-        cycle.report.cycle =
-            static_cast<int>(history.last(1).empty() ? 1 : history.last(1)[0].cycle + 1);
+        const std::vector<HistoryEntry> previous = history.last(1);
+        cycle.report.cycle = previous.empty() ? 1 : previous.front().cycle + 1;
         history.append(cycle.report);
         if (!cycle.ok) {
             spdlog::error("cycle: {}", cycle.message);

@@ -36,11 +36,8 @@ double msSince(Clock::time_point t0) {
 TemplateDatabase demoTemplates(const std::string& dir, const sim::PartLibrary& library,
                                const sim::SensorParams& sensor, const PlateModel& plate,
                                const SegmentationParams& seg, uint64_t seed) {
-    if (fs::exists(fs::path(dir) / "templates.yaml")) {
-        TemplateDatabase db = TemplateDatabase::open(dir);
-        if (!db.entries().empty()) return db;
-    }
     TemplateDatabase db = TemplateDatabase::openOrCreate(dir);
+    if (!db.entries().empty()) return db;
     for (const std::string& name : library.names()) {
         const PartTemplatesResult r =
             partTemplates(library.at(name), sensor, plate, seg, FaceSearchParams{}, seed);

@@ -7,16 +7,6 @@
 #include "core/error.h"
 
 namespace pickcell {
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return ext;
-}
-
-}  // namespace
-
 Command addExportCommand(CLI::App& app) {
     struct Options {
         std::string input, output, unit = "mm";
@@ -46,7 +36,7 @@ Command addExportCommand(CLI::App& app) {
     cmd.parser->add_option("--missing", opt->missing, "Height map: raw value meaning no data")
         ->check(CLI::Range(0, 65535));
     cmd.run = [opt]() -> int {
-        const std::string in_ext = lowerExtension(opt->input);
+        const std::string in_ext = lowerCaseExtension(opt->input);
         RangeMap map;
         if (in_ext == ".png" || in_ext == ".pgm") {
             if (opt->height_scale.size() != 3) {
@@ -64,7 +54,7 @@ Command addExportCommand(CLI::App& app) {
         } else {
             map = loadRangeMap(opt->input, opt->unit == "m" ? 1000.0 : 1.0);
         }
-        const std::string out_ext = lowerExtension(opt->output);
+        const std::string out_ext = lowerCaseExtension(opt->output);
         if (out_ext == ".ply") {
             savePly(map, {}, opt->output);
         } else if (out_ext == ".pcd") {
