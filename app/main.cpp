@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
         addPendingCommand(app, "replay", "Run the pipeline offline over recordings"),
         addTemplateCommand(app),
         addCalibrateCommand(app),
-        addPendingCommand(app, "eval", "Evaluate the pipeline on ground-truth scenes"),
+        addEvalCommand(app),
         addHistoryCommand(app),
         addConfigCommand(app),
         addExportCommand(app),

@@ -116,6 +116,12 @@ matching:
   threads: 0
   # order of the picks (highest | best)
   pick_order: highest
+  # a surface this much above the aligned template covers it ([0, 100] mm)
+  cover_margin_mm: 1
+  # covered cells of the aligned template above which a cluster is not picked ([0, 1000000] cells)
+  max_covered_cells: 2
+  # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
+  edge_margin_cells: 2
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
   coarse_method: yaw_sweep
   # spacing of the yaw hypotheses ([1, 90] deg)

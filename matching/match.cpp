@@ -9,6 +9,7 @@
 #include "core/params.h"
 #include "matching/align.h"
 #include "matching/cluster_view.h"
+#include "matching/cover_check.h"
 #include "matching/pose.h"
 
 namespace pickcell {
@@ -30,6 +31,17 @@ Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& 
     p.error_mm = s.error_mm;
     p.top_z_mm = view.top_z;
     return p;
+}
+
+// True if a cell of `cells` lies within `margin` cells of the map's edge.
+bool nearEdge(const RangeMap& scene, const CellIndices& cells, int margin) {
+    if (margin <= 0) return false;
+    for (CellIndex i : cells) {
+        const int r = scene.rowOf(i), c = scene.colOf(i);
+        if (r < margin || c < margin || r >= scene.rows() - margin || c >= scene.cols() - margin)
+            return true;
+    }
+    return false;
 }
 
 // Selection rule of method.md §4 for one cluster.
@@ -107,7 +119,21 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         if (!m.assigned) continue;
         const int t = m.pick.template_index;
         m.pick = makePick(c, t, templates[t], m.scores[t], views[c]);
+        const CoverCheck cover = checkCover(scene, views[c], prepared[t].points,
+                                            m.scores[t].T_world_part, params.cover_margin_mm);
+        m.pick.covered_cells = cover.covered_cells;
+        m.covered = cover.covered_cells > params.max_covered_cells;
         m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
+        m.at_edge = nearEdge(scene, clusters[c], params.edge_margin_cells);
+        if (m.covered) {
+            m.reason = "covered: another surface lies over " + std::to_string(cover.covered_cells) +
+                       " of its " + std::to_string(cover.footprint_cells) + " cells";
+            continue;
+        }
+        if (m.at_edge) {
+            m.reason = "at the edge of the scan: the part may be cut";
+            continue;
+        }
         out.picks.push_back(m.pick);
     }
     const bool by_height = params.pick_order == "highest";

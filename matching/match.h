@@ -40,21 +40,24 @@ struct Pick {
     std::vector<Eigen::Isometry3d> T_world_grasp;  // each template grasp through the pose
     double overlap_percent = 0.0, error_mm = 0.0;
     double top_z_mm = 0.0;  // highest point of the cluster, for "topmost first"
+    int covered_cells = 0;  // of the aligned template under another surface (cover_check.h)
 };
 
 struct ClusterMatch {
-    bool assigned = false;
+    bool assigned = false;  // identified: a template won (method.md §4)
+    bool covered = true;    // something lies over the identified part: no pick
+    bool at_edge = true;    // the cluster touches the scan's edge (may be cut): no pick
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
-    Pick pick;                          // meaningful only if assigned
-    DisparityMap disparity;             // of the winning template
+    Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge
+    DisparityMap disparity;  // of the winning template
 };
 
 struct MatchResult {
     bool ok = false;
     std::string message = "matchClusters was not called";
     std::vector<ClusterMatch> clusters;  // one per input cluster
-    std::vector<Pick> picks;             // assigned clusters only, in pick order
+    std::vector<Pick> picks;  // assigned clusters neither covered nor at the edge, in pick order
     int alignments = 0;
     double seconds = 0.0;  // wall time
 };

@@ -11,6 +11,16 @@ struct MatchingParams {
     int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
 
+    // --- safety gate (matching/cover_check.h) ---
+    // A cluster whose aligned template has more than max_covered_cells cells
+    // under another surface (nearer the sensor by more than cover_margin_mm)
+    // is covered: no pick.
+    double cover_margin_mm = 1.0;
+    int max_covered_cells = 2;
+    // A cluster with cells this close to the scan's edge may be a part cut by
+    // the edge: its identity and pose are not trusted, no pick.
+    int edge_margin_cells = 2;
+
     // --- coarse alignment (no initial guess) ---
     // yaw_sweep: parts resting on the plate, template taught on the same face:
     // rotation about z only. principal_axes: general 3D clouds (any rotation).
@@ -45,6 +55,14 @@ struct MatchingParams {
                  "mm");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
         v.choice("pick_order", pick_order, "order of the picks", {"highest", "best"});
+        v.number("cover_margin_mm", cover_margin_mm,
+                 "a surface this much above the aligned template covers it", 0.0, 100.0, "mm");
+        v.number("max_covered_cells", max_covered_cells,
+                 "covered cells of the aligned template above which a cluster is not picked", 0,
+                 1000000, "cells");
+        v.number("edge_margin_cells", edge_margin_cells,
+                 "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
+                 "cells");
         v.choice("coarse_method", coarse_method,
                  "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
                  "rotation",

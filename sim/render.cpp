@@ -440,8 +440,10 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
             if (over[static_cast<std::size_t>(k) * n_parts + j] >= p.min_overlap_cells) {
                 t.occludes.push_back(j);
             }
-            if (over[static_cast<std::size_t>(j) * n_parts + k] >= p.min_overlap_cells) {
+            const int over_k = over[static_cast<std::size_t>(j) * n_parts + k];
+            if (over_k >= p.min_overlap_cells) {
                 t.occluded_by.push_back(j);
+                t.occluded_by_cells.push_back(over_k);
             }
         }
         t.visible_fraction = t.alone_cells > 0 ? double(t.visible_cells) / t.alone_cells : 0.0;

@@ -80,6 +80,8 @@ void saveTruth(const GroundTruth& truth, const std::string& dir) {
         emitInts(out, p.occludes);
         out << YAML::Key << "occluded_by" << YAML::Value;
         emitInts(out, p.occluded_by);
+        out << YAML::Key << "occluded_by_cells" << YAML::Value;
+        emitInts(out, p.occluded_by_cells);
         out << YAML::Key << "pickable" << YAML::Value << p.pickable;
         out << YAML::EndMap;
     }
@@ -134,6 +136,11 @@ GroundTruth loadTruth(const std::string& dir) {
         p.visible_fraction = need<double>(n, "visible_fraction", file);
         p.occludes = need<std::vector<int>>(n, "occludes", file);
         p.occluded_by = need<std::vector<int>>(n, "occluded_by", file);
+        p.occluded_by_cells = need<std::vector<int>>(n, "occluded_by_cells", file);
+        if (p.occluded_by_cells.size() != p.occluded_by.size()) {
+            throw FileError(file, "part " + std::to_string(p.id) +
+                                      ": 'occluded_by_cells' needs one count per 'occluded_by'");
+        }
         p.pickable = need<bool>(n, "pickable", file);
         t.parts.push_back(p);
     }

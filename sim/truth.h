@@ -17,12 +17,13 @@ struct PartTruth {
     std::string name;
     Eigen::Isometry3d T_world_part = Eigen::Isometry3d::Identity();
     std::vector<Symmetry> symmetries;
-    int visible_cells = 0;          // cells whose reported surface is this part
-    int alone_cells = 0;            // cells it would give alone on the plate, same sensor
-    double visible_fraction = 0.0;  // visible / alone, 0 when alone_cells == 0
-    std::vector<int> occludes;      // parts it lies over (ids)
-    std::vector<int> occluded_by;   // parts that lie over it (ids)
-    bool pickable = false;          // nothing lies over it and it is seen at all
+    int visible_cells = 0;               // cells whose reported surface is this part
+    int alone_cells = 0;                 // cells it would give alone on the plate, same sensor
+    double visible_fraction = 0.0;       // visible / alone, 0 when alone_cells == 0
+    std::vector<int> occludes;           // parts it lies over (ids)
+    std::vector<int> occluded_by;        // parts that lie over it (ids)
+    std::vector<int> occluded_by_cells;  // per occluded_by: cells where it lies over this part
+    bool pickable = false;               // nothing lies over it and it is seen at all
 };
 
 struct GroundTruth {

@@ -94,7 +94,7 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
     std::stable_sort(faces.begin(), faces.end(),
                      [](const Face& a, const Face& b) { return a.poses.size() > b.poses.size(); });
 
-    // 2. One scan per face; the selected cluster is the template.
+    // 2. One scan per face; its clusters are the template.
     for (const Face& f : faces) {
         if (static_cast<int>(out.templates.size()) >= params.max_faces) break;
         if (f.poses.size() < params.min_face_share * params.drops) break;
@@ -107,11 +107,17 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
         }
         const RangeMap map = toRangeMap(scan.recording);
         const SegmentationResult s = segment(map, plate, seg);
-        const SegmentedCluster* largest = nullptr;
+        // The part is alone: every cluster is the part. A part with steps
+        // (a T upside down, a standing bracket) falls apart into several
+        // clusters at its walls; the template must be all of them, or the
+        // matcher would mistake a fragment for the whole and could not see
+        // what lies over the rest (matching/cover_check.h).
+        CellIndices cells;
         for (const SegmentedCluster& c : s.clusters) {
-            if (c.selected && (!largest || c.cells.size() > largest->cells.size())) largest = &c;
+            cells.insert(cells.end(), c.cells.begin(), c.cells.end());
         }
-        if (!s.ok || !largest) {
+        std::sort(cells.begin(), cells.end());
+        if (!s.ok || cells.empty()) {
             out.message = "part '" + part.name + "' gave no cluster on one face: " + s.message;
             return out;
         }
@@ -119,7 +125,7 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
         pt.entry.T_template_model = f.poses.front();
         pt.drops_on_face = static_cast<int>(f.poses.size());
         pt.entry.tmpl.part = part.name;
-        pt.entry.tmpl.map = cutCluster(map, largest->cells);
+        pt.entry.tmpl.map = cutCluster(map, cells);
         pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, f.poses.front());
         pt.entry.face = "face-" + std::to_string(out.templates.size() + 1) + " (" +
                         std::to_string(f.poses.size()) + "/" + std::to_string(params.drops) +

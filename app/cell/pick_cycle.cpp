@@ -152,7 +152,11 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
         clusters[k]["assigned"] = cm.assigned;
         clusters[k]["reason"] = cm.reason;
         if (cm.assigned) {
-            overlay_clusters[k].state = OverlayCluster::State::kPicked;
+            overlay_clusters[k].state = cm.covered || cm.at_edge ? OverlayCluster::State::kOccluded
+                                                                 : OverlayCluster::State::kPicked;
+            clusters[k]["covered"] = cm.covered;
+            clusters[k]["at_edge"] = cm.at_edge;
+            clusters[k]["covered_cells"] = cm.pick.covered_cells;
             clusters[k]["part"] = cm.pick.part;
             clusters[k]["overlap_percent"] = round4(cm.pick.overlap_percent);
             clusters[k]["error_mm"] = round4(cm.pick.error_mm);

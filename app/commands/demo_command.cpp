@@ -10,15 +10,14 @@
 #include <filesystem>
 #include <iostream>
 
-#include "acquisition/profile_camera.h"
+#include "app/cell/evaluation.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
-#include "app/cell/truth_check.h"
+#include "app/cell/sim_cell.h"
 #include "app/commands/command.h"
 #include "core/error.h"
 #include "sim/physics.h"
 #include "sim/render.h"
-#include "simcam/serve.h"
 
 namespace fs = std::filesystem;
 
@@ -29,23 +28,6 @@ using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// The template database of the simulator's parts: loaded if `dir` holds one,
-// otherwise authored from the part models (as `template from-mesh` does).
-TemplateDatabase demoTemplates(const std::string& dir, const sim::PartLibrary& library,
-                               const sim::SensorParams& sensor, const PlateModel& plate,
-                               const SegmentationParams& seg, uint64_t seed) {
-    TemplateDatabase db = TemplateDatabase::openOrCreate(dir);
-    if (!db.entries().empty()) return db;
-    for (const std::string& name : library.names()) {
-        const PartTemplatesResult r =
-            partTemplates(library.at(name), sensor, plate, seg, FaceSearchParams{}, seed);
-        if (!r.ok) throw Error("demo: templates of '" + name + "': " + r.message);
-        for (const PartTemplate& t : r.templates) db.add(t.entry);
-        spdlog::debug("{}", r.message);
-    }
-    return db;
 }
 
 }  // namespace
@@ -79,8 +61,8 @@ Command addDemoCommand(CLI::App& app) {
         auto t = Clock::now();
         const PlateFit plate = simulatedPlate(sensor, config.plate, opt->seed);
         if (!plate.ok) throw Error("demo: plate calibration failed: " + plate.message);
-        const TemplateDatabase db = demoTemplates((out / "templates").string(), library, sensor,
-                                                  plate.model, seg, opt->seed);
+        const TemplateDatabase db = simulatorTemplates((out / "templates").string(), library,
+                                                       sensor, plate.model, seg, opt->seed);
         const double setup_ms = msSince(t);
 
         // 2. A bin scene and its ground truth.
@@ -95,32 +77,21 @@ Command addDemoCommand(CLI::App& app) {
         const double sim_ms = msSince(t);
 
         // 3. The scan, over GigE Vision: camera served on loopback, ProfileCamera client.
-        t = Clock::now();
-        SimCameraParams cam_params;
-        cam_params.address = opt->address;
-        cam_params.encoder_resolution_mm = sensor.encoder_mm_per_tick;
-        cam_params = simCameraParamsFor(truth_scan.recording, cam_params);
-        SimCameraServer server(cam_params, recordingSource({truth_scan.recording}));
         AcquisitionParams acq = config.acquisition;
-        acq.address = opt->address;
-        acq.roi_width = truth_scan.recording.cols;
-        acq.profiles_per_scan = truth_scan.recording.rows;
         acq.profile_rate_hz = 20000.0;
         acq.exposure_us = 40.0;
-        ProfileCamera camera(acq);
-        const CameraStatus status = camera.open();
-        if (!status.ok()) throw Error("demo: camera: " + status.message);
-        const ScanResult scan = camera.grabScan();
-        camera.close();
+        const SimulatedScan sim_scan =
+            scanSimulated(truth_scan.recording, sensor, acq, opt->address);
+        const ScanResult& scan = sim_scan.scan;
         if (!scan.ok()) throw Error("demo: scan failed: " + scan.message);
-        const double acquire_ms = msSince(t);
+        const double acquire_ms = sim_scan.ms;
         saveRecording(scan.recording, (out / "recording").string());
         sim::saveTruth(truth_scan.truth, (out / "recording").string());
 
         // 4. The pick cycle.
         const RangeMap map = toRangeMap(scan.recording);
-        CycleOutcome cycle = runPickCycle(map, modelsFrom(db, plate.model), config,
-                                          "gige://" + opt->address + " " + cam_params.serial);
+        CycleOutcome cycle =
+            runPickCycle(map, modelsFrom(db, plate.model), config, sim_scan.source);
         cycle.report.stage_ms["acquire"] = acquire_ms;
         if (!cycle.ok) throw Error("demo: cycle failed: " + cycle.message);
         writeCycleOutputs(cycle, map, config.outputs, out.string());
@@ -142,24 +113,18 @@ Command addDemoCommand(CLI::App& app) {
         std::printf("%3s %-12s %-12s %-9s %10s %10s\n", "id", "picked as", "truth", "pickable",
                     "err mm", "err deg");
         int wrong = 0;
-        for (std::size_t i = 0; i < cycle.report.picks.size(); ++i) {
-            const Pick& p = cycle.matching.picks[i];
-            const int part =
-                majorityPart(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells);
-            if (part < 0) {
-                std::printf("%3d %-12s %-12s\n", cycle.report.picks[i].id, p.part.c_str(),
-                            "(none)");
-                ++wrong;
+        for (const PickCheck& c : checkPicks(cycle, truth, EvaluationParams{})) {
+            wrong += c.false_reason.empty() ? 0 : 1;
+            if (!c.has_error) {
+                std::printf("%3d %-12s %-12s %-9s %10s %10s  <- false pick (%s)\n", c.pick_id,
+                            c.picked_as.c_str(), c.truth.c_str(), c.pickable ? "yes" : "NO", "-",
+                            "-", c.false_reason.c_str());
                 continue;
             }
-            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(part)];
-            const PoseError e = poseError(cycle.T_world_model[i], gt.T_world_part, gt.symmetries);
-            const bool ok =
-                gt.name == p.part && gt.pickable && e.translation_mm < 1.0 && e.rotation_deg < 1.0;
-            wrong += ok ? 0 : 1;
-            std::printf("%3d %-12s %-12s %-9s %10.3f %10.3f%s\n", cycle.report.picks[i].id,
-                        p.part.c_str(), gt.name.c_str(), gt.pickable ? "yes" : "NO",
-                        e.translation_mm, e.rotation_deg, ok ? "" : "  <- false pick");
+            std::printf(
+                "%3d %-12s %-12s %-9s %10.3f %10.3f%s\n", c.pick_id, c.picked_as.c_str(),
+                c.truth.c_str(), c.pickable ? "yes" : "NO", c.error_mm, c.error_deg,
+                c.false_reason.empty() ? "" : ("  <- false pick (" + c.false_reason + ")").c_str());
         }
         int pickable = 0;
         for (const sim::PartTruth& gt : truth.parts) pickable += gt.pickable ? 1 : 0;

@@ -4,6 +4,11 @@ add_dependencies(cli_test pickcell)
 pickcell_add_test(cell_server_test.cpp pickcell_server)
 target_link_libraries(cell_server_test PRIVATE nlohmann_json::nlohmann_json)
 pickcell_add_test(cycle_history_test.cpp pickcell_server)
+pickcell_add_test(evaluation_test.cpp pickcell_cell)
+# `pickcell eval --scenes 3`: the harness end to end on simulated scenes.
+pickcell_add_test(eval_test.cpp pickcell_core)
+target_link_libraries(eval_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(eval_test pickcell)
 # Runs `pickcell demo` (GigE Vision on loopback) inside its own network namespace.
 pickcell_add_test(demo_test.cpp pickcell_core)
 target_sources(demo_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)

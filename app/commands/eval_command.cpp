@@ -1,0 +1,177 @@
+// `pickcell eval`: the pipeline on N seeded ground-truth scenes, scored
+// against the simulator's truth (docs/evaluation.md). The metrics are a
+// function of the seed; only the timings vary from run to run.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/cell/evaluation.h"
+#include "app/cell/part_templates.h"
+#include "app/cell/pick_cycle.h"
+#include "app/cell/sim_cell.h"
+#include "app/commands/command.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/recording.h"
+#include "sim/physics.h"
+#include "sim/render.h"
+
+namespace fs = std::filesystem;
+
+namespace pickcell {
+namespace {
+
+// Parts dropped per scene for each clutter level.
+int partsFor(const std::string& clutter) {
+    if (clutter == "low") return 6;
+    if (clutter == "high") return 14;
+    return 10;
+}
+
+std::vector<std::string> splitList(const std::string& list) {
+    std::vector<std::string> out;
+    std::stringstream ss(list);
+    for (std::string item; std::getline(ss, item, ',');) {
+        if (!item.empty()) out.push_back(item);
+    }
+    return out;
+}
+
+}  // namespace
+
+Command addEvalCommand(CLI::App& app) {
+    struct Options {
+        int scenes = 20;
+        uint64_t seed = 1;
+        std::string parts;  // comma-separated part names; empty = all
+        std::string clutter = "medium";
+        double noise_mm = -1.0;  // < 0: the sensor default
+        bool camera_path = false;
+        std::string address = "127.0.0.1";
+        std::string config, out = "eval-out", json, templates;
+        bool keep_failures = true;
+    };
+    auto opt = std::make_shared<Options>();
+    Command cmd;
+    cmd.parser = app.add_subcommand("eval", "Evaluate the pipeline on ground-truth scenes");
+    cmd.parser->add_option("--scenes", opt->scenes, "Number of scenes")
+        ->check(CLI::Range(1, 100000))
+        ->capture_default_str();
+    cmd.parser->add_option("--seed", opt->seed, "Seed of the first scene (scene i: seed + i)")
+        ->capture_default_str();
+    cmd.parser->add_option("--parts", opt->parts,
+                           "Comma-separated part names dropped (default: every part)");
+    cmd.parser->add_option("--clutter", opt->clutter, "Parts per scene: low 6, medium 10, high 14")
+        ->check(CLI::IsMember({"low", "medium", "high"}))
+        ->capture_default_str();
+    cmd.parser->add_option("--noise", opt->noise_mm, "Range noise sigma in mm (default: sensor's)")
+        ->check(CLI::Range(0.0, 5.0));
+    cmd.parser->add_flag("--camera-path", opt->camera_path,
+                         "Scan every scene through the GigE Vision path (loopback camera)");
+    cmd.parser->add_option("--address", opt->address, "Loopback address of the simulated camera")
+        ->capture_default_str();
+    cmd.parser->add_option("--config", opt->config, "cell.yaml (default: built-in defaults)")
+        ->check(CLI::ExistingFile);
+    cmd.parser->add_option("--out", opt->out, "Output folder (templates, eval.json, failures/)")
+        ->capture_default_str();
+    cmd.parser->add_option("--json", opt->json, "Write the JSON here (default OUT/eval.json)");
+    cmd.parser->add_option("--templates", opt->templates,
+                           "Template database folder (default OUT/templates; authored if empty)");
+    cmd.run = [opt]() -> int {
+        const fs::path out(opt->out);
+        const CellConfig config = opt->config.empty() ? CellConfig{} : loadCellConfig(opt->config);
+        const SegmentationParams seg = segmentationParams(config);
+        const sim::PartLibrary library = sim::PartLibrary::standard();
+        const std::vector<std::string> kinds = splitList(opt->parts);
+        for (const std::string& k : kinds) {
+            if (!library.contains(k)) throw ConfigError("--parts: unknown part '" + k + "'");
+        }
+        sim::SensorParams sensor;
+        const sim::SensorParams template_sensor = sensor;
+        if (opt->noise_mm >= 0) sensor.noise_sigma_mm = opt->noise_mm;
+
+        const PlateFit plate = simulatedPlate(template_sensor, config.plate, opt->seed);
+        if (!plate.ok) throw Error("eval: plate calibration failed: " + plate.message);
+        const std::string templates =
+            opt->templates.empty() ? (out / "templates").string() : opt->templates;
+        const TemplateDatabase db =
+            simulatorTemplates(templates, library, template_sensor, plate.model, seg, 1);
+        const CellModels models = modelsFrom(db, plate.model);
+
+        sim::DropParams drop;
+        drop.parts = partsFor(opt->clutter);
+        std::vector<SceneScore> scores;
+        for (int i = 0; i < opt->scenes; ++i) {
+            const uint64_t seed = opt->seed + static_cast<uint64_t>(i);
+            const sim::SceneResult scene = sim::generateScene(library, drop, seed, kinds);
+            if (scene.scene.parts.empty())
+                throw Error("eval: scene " + std::to_string(seed) +
+                            ": generation failed: " + scene.message);
+            const sim::RenderResult rendered = sim::render(scene.scene, library, sensor, seed);
+            if (!rendered.ok)
+                throw Error("eval: scene " + std::to_string(seed) +
+                            ": rendering failed: " + rendered.message);
+            Recording recording = rendered.recording;
+            std::string source = "sim seed " + std::to_string(seed);
+            if (opt->camera_path) {
+                SimulatedScan scan =
+                    scanSimulated(rendered.recording, sensor, config.acquisition, opt->address);
+                if (!scan.scan.ok()) throw Error("eval: scan failed: " + scan.scan.message);
+                recording = std::move(scan.scan.recording);
+                source = scan.source;
+            }
+            const RangeMap map = toRangeMap(recording);
+            const auto t0 = std::chrono::steady_clock::now();
+            const CycleOutcome cycle = runPickCycle(map, models, config, source);
+            SceneScore score = scoreCycle(cycle, rendered.truth, EvaluationParams{});
+            score.cycle_ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
+            std::printf(
+                "scene %3d/%d seed %llu: %d parts, %d pickable, %d found, %d picks, "
+                "%zu false, %.0f ms%s\n",
+                i + 1, opt->scenes, static_cast<unsigned long long>(seed), score.parts,
+                score.pickable_parts, score.pickable_found, score.picks, score.false_picks.size(),
+                score.cycle_ms,
+                cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
+            std::fflush(stdout);
+            for (const PickCheck& c : checkPicks(cycle, rendered.truth, EvaluationParams{})) {
+                spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
+                              c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm,
+                              c.error_deg, c.false_reason);
+            }
+            // A scene with a false pick is kept, to be replayed and looked at.
+            if (!score.false_picks.empty() || !cycle.ok) {
+                const fs::path dir = out / "failures" / ("seed-" + std::to_string(seed));
+                saveRecording(recording, (dir / "recording").string());
+                sim::saveTruth(rendered.truth, (dir / "recording").string());
+                if (cycle.ok) writeCycleOutputs(cycle, map, config.outputs, dir.string());
+            }
+            scores.push_back(std::move(score));
+        }
+
+        nlohmann::json j = summaryJson(scores);
+        j["seed"] = opt->seed;
+        j["clutter"] = opt->clutter;
+        j["parts_per_scene"] = drop.parts;
+        j["camera_path"] = opt->camera_path;
+        j["noise_sigma_mm"] = sensor.noise_sigma_mm;
+        const std::string json_path = opt->json.empty() ? (out / "eval.json").string() : opt->json;
+        if (!fs::path(json_path).parent_path().empty()) {
+            fs::create_directories(fs::path(json_path).parent_path());
+        }
+        writeFileAtomically(json_path, j.dump(2) + "\n");
+        std::cout << "\n" << summaryTable(scores) << "wrote " << json_path << "\n";
+        return j["false_picks"].get<int>() == 0 && j["failed_cycles"].get<int>() == 0
+                   ? kExitOk
+                   : kExitFailure;
+    };
+    return cmd;
+}
+
+}  // namespace pickcell

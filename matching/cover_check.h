@@ -1,0 +1,29 @@
+#pragma once
+// Safety gate: is anything lying over the part as the matcher placed it?
+//
+// Segmentation decides occlusion between clusters from their bounding boxes
+// (method.md §3); a part covered at one tip by a neighbour can pass that test
+// when the boxes miss each other or the overlap holds only one cluster's points.
+// Once the template is aligned, the question can be asked cell by cell: the
+// aligned template predicts the part's top surface in every cell of its
+// footprint; a scene cell there that is not the cluster's own and lies more than
+// a margin nearer the sensor than the prediction is something on top of the part.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "core/range_map.h"
+#include "matching/cluster_view.h"
+
+namespace pickcell {
+
+struct CoverCheck {
+    int footprint_cells = 0;  // scene cells the aligned template covers
+    int covered_cells = 0;    // ... where another surface lies above it
+};
+
+// template_points in the template frame; T_world_part places them in the scene.
+CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
+                      const std::vector<Eigen::Vector3f>& template_points,
+                      const Eigen::Isometry3d& T_world_part, double margin_mm);
+
+}  // namespace pickcell

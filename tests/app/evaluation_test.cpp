@@ -1,0 +1,157 @@
+// The evaluation harness itself, on a hand-built scene whose every metric is
+// counted by hand: if the harness were wrong, pickcell eval's figures would be.
+#include "app/cell/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace pickcell {
+namespace {
+
+// Ten rows by 40 columns; part k holds columns [10k, 10k + 10).
+//   part 0 washer  pickable   one selected cluster, matched right, pose 2 mm off
+//   part 1 pin     covered    one selected cluster, matched right (a covered pick)
+//   part 2 box     pickable   split in two clusters, one selected, matched as disc
+//   part 3 disc    pickable   one selected cluster, matched right, exact pose
+struct BuiltScene {
+    sim::GroundTruth truth;
+    CycleOutcome outcome;
+
+    BuiltScene() {
+        truth.rows = 10, truth.cols = 40, truth.seed = 42;
+        truth.labels.resize(400);
+        for (int r = 0; r < 10; ++r) {
+            for (int c = 0; c < 40; ++c) truth.labels[r * 40 + c] = static_cast<int16_t>(c / 10);
+        }
+        const char* names[] = {"washer", "pin", "box", "disc"};
+        for (int k = 0; k < 4; ++k) {
+            sim::PartTruth p;
+            p.id = k;
+            p.name = names[k];
+            p.T_world_part.translation() = Eigen::Vector3d(10.0 * k, 0, 0);
+            p.visible_cells = 100;
+            p.pickable = k != 1;
+            truth.parts.push_back(p);
+        }
+        truth.parts[1].occluded_by = {3};
+        truth.parts[1].occluded_by_cells = {40};
+
+        auto cells = [](int c0, int c1) {
+            CellIndices out;
+            for (int r = 0; r < 10; ++r) {
+                for (int c = c0; c < c1; ++c) out.push_back(r * 40 + c);
+            }
+            return out;
+        };
+        // Clusters: 0 = part 0, 1 = part 1, 2 = left half of part 2, 3 = its right
+        // half (not selected), 4 = part 3.
+        const int bounds[5][2] = {{0, 10}, {10, 20}, {20, 25}, {25, 30}, {30, 40}};
+        for (int k = 0; k < 5; ++k) {
+            SegmentedCluster c;
+            c.cells = cells(bounds[k][0], bounds[k][1]);
+            c.selected = k != 3;
+            outcome.segmentation.clusters.push_back(c);
+        }
+        outcome.selected = {0, 1, 2, 4};
+        const char* matched_as[] = {"washer", "pin", "disc", "disc"};
+        const double true_x[] = {0.0, 10.0, 20.0, 30.0};
+        const double error_x[] = {2.0, 0.0, 0.0, 0.0};
+        for (int m = 0; m < 4; ++m) {
+            ClusterMatch cm;
+            cm.assigned = true;
+            cm.covered = cm.at_edge = false;
+            cm.pick.cluster = m;
+            cm.pick.part = matched_as[m];
+            outcome.matching.clusters.push_back(cm);
+            outcome.matching.picks.push_back(cm.pick);
+            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+            T.translation().x() = true_x[m] + error_x[m];
+            outcome.T_world_model.push_back(T);
+            RobotPick rp;
+            rp.id = m + 1;
+            outcome.report.picks.push_back(rp);
+        }
+        outcome.ok = outcome.matching.ok = true;
+        outcome.report.stage_ms = {{"matching", 12.0}, {"filter", 3.0}};
+    }
+};
+
+TEST(Evaluation, CountsEveryMetricOfABuiltScene) {
+    const BuiltScene b;
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    EXPECT_EQ(s.seed, 42u);
+    EXPECT_EQ(s.parts, 4);
+    EXPECT_EQ(s.pickable_parts, 3);
+    EXPECT_EQ(s.selected_clusters, 4);
+    EXPECT_EQ(s.pickable_found, 2);  // parts 0 and 3; part 2 is in two pieces
+    EXPECT_EQ(s.over_segmented, 1);
+    EXPECT_EQ(s.under_segmented, 0);
+    EXPECT_EQ(s.covered_selected, 1);
+    EXPECT_EQ(s.identified, 3);
+    EXPECT_EQ(s.misidentified, 1);
+    EXPECT_EQ(s.unassigned, 0);
+    EXPECT_EQ(s.picks, 4);
+    ASSERT_EQ(s.false_picks.size(), 3u);
+    EXPECT_EQ(s.false_picks[0].false_reason, "pose error");  // the deliberately wrong pose
+    EXPECT_NEAR(s.false_picks[0].error_mm, 2.0, 1e-12);
+    EXPECT_EQ(s.false_picks[1].false_reason, "covered part");
+    EXPECT_EQ(s.false_picks[1].covered_cells, 40);
+    EXPECT_EQ(s.false_picks[2].false_reason, "wrong part");
+    EXPECT_EQ(s.false_picks[2].truth, "box");
+    // Pose errors of the picks whose part is right: 2, 0, 0 mm.
+    EXPECT_EQ(s.pose_error_mm.size(), 3u);
+}
+
+TEST(Evaluation, AGoodPoseWithinTheBoundsIsNoFalsePick) {
+    BuiltScene b;
+    b.outcome.T_world_model[0].translation().x() = 0.9;  // 0.9 mm: within 1 mm
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    EXPECT_EQ(s.false_picks.size(), 2u);
+}
+
+TEST(Evaluation, AMergedClusterIsUnderSegmentedAndFindsNoPart) {
+    BuiltScene b;
+    // Parts 0 and 3 in one cluster (part 3 holds half of it).
+    CellIndices& c0 = b.outcome.segmentation.clusters[0].cells;
+    const CellIndices& c4 = b.outcome.segmentation.clusters[4].cells;
+    c0.insert(c0.end(), c4.begin(), c4.begin() + 50);
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    EXPECT_EQ(s.under_segmented, 1);
+    EXPECT_EQ(s.pickable_found, 0);  // part 0 merged, part 3 now in two clusters
+}
+
+TEST(Evaluation, SpreadIsMedianNearestRankP95AndMax) {
+    const Spread s = spread({5, 1, 4, 2, 3});
+    EXPECT_DOUBLE_EQ(s.median, 3);
+    EXPECT_DOUBLE_EQ(s.p95, 5);
+    EXPECT_DOUBLE_EQ(s.max, 5);
+    std::vector<double> v;
+    for (int i = 1; i <= 100; ++i) v.push_back(i);
+    EXPECT_DOUBLE_EQ(spread(v).median, 50.5);
+    EXPECT_DOUBLE_EQ(spread(v).p95, 95);
+    EXPECT_DOUBLE_EQ(spread({}).max, 0);
+}
+
+TEST(Evaluation, SummaryJsonHasTheDocumentedKeysAndSums) {
+    const BuiltScene b;
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    const nlohmann::json j = summaryJson({s, s});
+    for (const char* key : {"scenes", "pickable_parts", "pickable_found_rate", "covered_selected",
+                            "identification_rate", "unassigned", "false_picks", "pose_error_mm",
+                            "pose_error_deg", "stage_ms", "cycle_ms"}) {
+        EXPECT_TRUE(j.contains(key)) << key;
+    }
+    EXPECT_EQ(j["scenes"], 2);
+    EXPECT_EQ(j["pickable_parts"], 6);
+    EXPECT_DOUBLE_EQ(j["pickable_found_rate"].get<double>(), 4.0 / 6.0);
+    EXPECT_EQ(j["covered_selected"], 2);
+    EXPECT_DOUBLE_EQ(j["identification_rate"].get<double>(), 6.0 / 8.0);
+    EXPECT_EQ(j["false_picks"], 6);
+    EXPECT_DOUBLE_EQ(j["pose_error_mm"]["max"].get<double>(), 2.0);
+    EXPECT_DOUBLE_EQ(j["stage_ms"]["matching"]["median"].get<double>(), 12.0);
+    for (const char* k : {"median", "p95", "max"}) EXPECT_TRUE(j["pose_error_deg"].contains(k));
+}
+
+}  // namespace
+}  // namespace pickcell

@@ -1,0 +1,83 @@
+// The safety gate of matching/cover_check.h on hand-built height maps: a
+// square part of known footprint, with and without something lying over it.
+#include "matching/cover_check.h"
+
+#include <gtest/gtest.h>
+
+#include "matching/cluster_view.h"
+
+namespace pickcell {
+namespace {
+
+constexpr double kCell = 0.5;  // mm per cell, both axes
+
+// A 60 x 60 height map, plate missing, with a 20 x 20 cell square part at
+// rows/cols [20, 40) and height 5 mm; its template is the same square.
+struct SquareScene {
+    RangeMap map{60, 60};
+    CellIndices part;
+    std::vector<Eigen::Vector3f> template_points;
+
+    SquareScene() {
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 20; c < 40; ++c) {
+                map.at(r, c) = {float(c * kCell), float(r * kCell), 5.0f};
+                part.push_back(map.index(r, c));
+                template_points.emplace_back(c * kCell, r * kCell, 5.0f);
+            }
+        }
+    }
+    // Another object's surface at height z over rows [r0, r1) x cols [c0, c1).
+    void lay(int r0, int r1, int c0, int c1, float z) {
+        for (int r = r0; r < r1; ++r) {
+            for (int c = c0; c < c1; ++c) map.at(r, c) = {float(c * kCell), float(r * kCell), z};
+        }
+    }
+    CoverCheck check(const CellIndices& cluster, double margin_mm = 1.0) const {
+        const ClusterView view = makeClusterView(map, cluster, MatchingParams{});
+        EXPECT_TRUE(view.ok);
+        return checkCover(map, view, template_points, Eigen::Isometry3d::Identity(), margin_mm);
+    }
+};
+
+// The cluster is what segmentation left of the part: its cells not under `other`.
+CellIndices visiblePart(const SquareScene& s, int r0, int r1, int c0, int c1) {
+    CellIndices cells;
+    for (CellIndex i : s.part) {
+        const int r = s.map.rowOf(i), c = s.map.colOf(i);
+        if (!(r >= r0 && r < r1 && c >= c0 && c < c1)) cells.push_back(i);
+    }
+    return cells;
+}
+
+TEST(CoverCheck, ALonePartIsNotCovered) {
+    const SquareScene s;
+    const CoverCheck c = s.check(s.part);
+    EXPECT_EQ(c.footprint_cells, 400);
+    EXPECT_EQ(c.covered_cells, 0);
+}
+
+TEST(CoverCheck, CountsEveryCellUnderAnotherSurface) {
+    SquareScene s;
+    s.lay(30, 45, 35, 50, 9.0f);  // a plate over the part's corner: 10 x 5 of its cells
+    const CoverCheck c = s.check(visiblePart(s, 30, 45, 35, 50));
+    EXPECT_EQ(c.covered_cells, 50);
+}
+
+TEST(CoverCheck, ANeighbourBesideOrBelowCoversNothing) {
+    SquareScene s;
+    s.lay(20, 40, 41, 55, 20.0f);  // taller, but beside the part
+    s.lay(5, 19, 20, 40, 2.0f);    // lower, beside
+    EXPECT_EQ(s.check(s.part).covered_cells, 0);
+}
+
+TEST(CoverCheck, SurfacesWithinTheMarginAreNotCovers) {
+    SquareScene s;
+    s.lay(20, 25, 20, 40, 5.6f);  // 0.6 mm above the part's surface: noise, not a part
+    const CellIndices cluster = visiblePart(s, 20, 25, 20, 40);
+    EXPECT_EQ(s.check(cluster, 1.0).covered_cells, 0);
+    EXPECT_EQ(s.check(cluster, 0.5).covered_cells, 100);
+}
+
+}  // namespace
+}  // namespace pickcell
