@@ -24,6 +24,7 @@ struct AcquisitionParams {
     double encoder_resolution_mm = 0.0;  // mm per count; 0 = the camera's EncoderResolution
     double stage_speed_mm_s = 100.0;     // stage speed for y_source: constant
     double y_offset_mm = 0.0;            // added to the camera's StageYOrigin (y compensation)
+    std::string column_correction_file;  // per-sensor-column z offsets, mm; empty = none
 
     template <class V>
     void visit(V& v) {
@@ -61,6 +62,8 @@ struct AcquisitionParams {
                  -10000.0, 10000.0, "mm/s");
         v.number("y_offset_mm", y_offset_mm, "y shift added to the camera's stage origin",
                  -100000.0, 100000.0, "mm");
+        v.text("column_correction_file", column_correction_file,
+               "per-column z offsets (mm, one line per sensor column); empty = none");
     }
 };
 

@@ -9,11 +9,13 @@
 #include <cstring>
 #include <ctime>
 #include <future>
+#include <optional>
 
 #include "acquisition/block_info.h"
 #include "acquisition/camera_reaper.h"
 #include "calibration/sensor_to_world.h"
 #include "calibration/stage_model.h"
+#include "core/error.h"
 #include "core/params.h"
 #include "core/version.h"
 
@@ -66,6 +68,37 @@ struct ProfileCamera::Impl {
     uint32_t last_scan_id = 0;  // newest scan seen: older blocks are stale
     int width = 0;
     std::vector<uint8_t> slot;
+    ColumnCorrection correction;  // from acquisition.column_correction_file, empty = none
+    CellMapping mapping;          // raw -> cells for the open camera's ROI and Scan3d axes
+
+    // Storage of a scan: allocated (and NaN-filled) in the block loop when the first block
+    // arrives, so the last block only converts its own rows. Allocated on this thread on
+    // purpose: glibc then reuses the memory of a map the caller has freed, while a fresh
+    // 30 MB map costs ~100 ms CPU of page faults on the 2-core build VM (measured; on a helper
+    // thread every map came from a new arena, fresh, and blocks were lost). The storage of a
+    // failed attempt is kept for the retry: blocks must tile the rows, so every cell and raw
+    // value is overwritten.
+    struct ScanStorage {
+        RangeMap map;
+        std::vector<uint16_t> raw;
+    };
+    std::optional<ScanStorage> spare;
+
+    void recycle(ScanResult& r) {
+        if (r.map.empty()) return;
+        spare = ScanStorage{std::move(r.map), std::move(r.recording.raw)};
+    }
+    ScanStorage takeStorage(int rows) {
+        if (spare) {
+            ScanStorage s = std::move(*spare);
+            spare.reset();
+            if (s.map.rows() == rows && s.map.cols() == width &&
+                s.raw.size() == std::size_t(rows) * std::size_t(width))
+                return s;
+        }
+        return {RangeMap(rows, width),
+                std::vector<uint16_t>(std::size_t(rows) * std::size_t(width))};
+    }
     // A register access that outlived its deadline: the camera must not be freed under it.
     std::shared_ptr<std::future<bool>> inflight;
 
@@ -281,6 +314,44 @@ struct ProfileCamera::Impl {
         return {Code::kOk, "ok"};
     }
 
+    // Loads the column correction and fixes the per-column tables once per connection, so
+    // converting a block costs one multiply-add per cell.
+    CameraStatus prepareMapping() {
+        correction = {};
+        if (!p.column_correction_file.empty()) {
+            try {
+                correction = loadColumnCorrection(p.column_correction_file);
+            } catch (const FileError& e) {
+                return fail(Code::kBadConfig,
+                            std::string("acquisition: 'column_correction_file': ") + e.what());
+            }
+            if (correction.z_offset_mm.size() != static_cast<std::size_t>(scan3d.sensor_width))
+                return fail(Code::kBadConfig,
+                            "acquisition: 'column_correction_file' " + p.column_correction_file +
+                                " holds " + std::to_string(correction.z_offset_mm.size()) +
+                                " column offsets, but the sensor of " + where() + " has " +
+                                std::to_string(scan3d.sensor_width) + " columns");
+        }
+        mapping = cellMapping(worldMapping(), width, missingValue(), correction, p.roi_offset);
+        return {Code::kOk, "ok"};
+    }
+
+    SensorToWorld worldMapping() const {
+        return sensorToWorld(scan3d.coordinate_a, scan3d.coordinate_c, p.roi_offset);
+    }
+    uint16_t missingValue() const { return static_cast<uint16_t>(scan3d.invalid_data_value); }
+
+    StageModel stageModel() const {
+        StageModel stage;
+        stage.source = p.y_source == "encoder" ? StageModel::Source::kEncoder
+                                               : StageModel::Source::kConstantSpeed;
+        stage.encoder_resolution_mm =
+            p.encoder_resolution_mm != 0.0 ? p.encoder_resolution_mm : scan3d.encoder_resolution_mm;
+        stage.speed_mm_s = p.stage_speed_mm_s;
+        stage.y_origin_mm = scan3d.stage_y_origin_mm + p.y_offset_mm;
+        return stage;
+    }
+
     CameraStatus startStream() {
         // As root Aravis would switch to a packet socket; keep root and non-root alike.
         arv_camera_gv_set_stream_options(camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
@@ -322,6 +393,7 @@ struct ProfileCamera::Impl {
                                            " reports no EncoderResolution: set "
                                            "acquisition.encoder_resolution_mm");
         if (s.ok()) s = configure();
+        if (s.ok()) s = prepareMapping();
         if (s.ok()) s = startStream();
         if (!s.ok()) release(false);
         status = s;
@@ -369,6 +441,7 @@ struct ProfileCamera::Impl {
     ScanResult lost(ScanResult r, const std::string& why) {
         r.status = Status::kCameraLost;
         r.recording = Recording{};  // never hand on a partial map
+        r.map = RangeMap{};
         r.message = where() + " " + why + ": it is gone; open() reconnects";
         release(true);
         status = fail(Code::kCameraLost, r.message);
@@ -394,8 +467,11 @@ struct ProfileCamera::Impl {
             static_cast<guint64>((p.block_timeout_ms + block_period_ms) * 1e3);
         // A triggered scan waits at most one trigger tick (one block period) to start.
         Recording& rec = r.recording;
+        const StageModel stage = stageModel();
+        double slot_ms = 0.0;  // block-info read of the newest block
         bool in_scan = false;
         uint32_t scan_id = 0, next_block = 0, blocks_in_scan = 0;
+        uint32_t next_row = 0;  // blocks must tile the scan's rows: every cell is written once
         int consecutive_timeouts = 0;
         std::string pending;            // failure seen on an incomplete buffer
         bool pending_was_last = false;  // ... which may have been the scan's last block
@@ -437,6 +513,7 @@ struct ProfileCamera::Impl {
             }
             BlockInfo info;
             const Slot slot_state = readSlot(frame_id, &info);
+            slot_ms = msSince(popped);
             if (slot_state == Slot::kDead) {
                 arv_stream_push_buffer(stream, buffer);
                 return lost(r, "stopped answering register reads");
@@ -452,6 +529,8 @@ struct ProfileCamera::Impl {
                 ++r.stats.discarded_blocks;
                 if (info.source_exhausted) {
                     arv_stream_push_buffer(stream, buffer);
+                    rec = Recording{};  // a scan cut short by the end of the source
+                    r.map = RangeMap{};
                     r.status = Status::kNoScan;
                     r.message = where() + " has no scan to serve (its scene source is exhausted)";
                     return r;
@@ -476,10 +555,15 @@ struct ProfileCamera::Impl {
                     blocks_in_scan = info.blocks_in_scan;
                     rec.rows = static_cast<int>(info.scan_profiles);
                     rec.cols = width;
-                    rec.raw.assign(std::size_t{info.scan_profiles} * width, 0);
                     rec.row_info.assign(info.scan_profiles, RowInfo{});
+                    ScanStorage storage = takeStorage(rec.rows);
+                    rec.raw = std::move(storage.raw);
+                    r.map = std::move(storage.map);
                 }
-                if (info.first_profile + info.profiles > info.scan_profiles ||
+                if (info.first_profile != next_row ||
+                    info.first_profile + info.profiles > info.scan_profiles ||
+                    (next_block + 1 == blocks_in_scan) !=
+                        (info.first_profile + info.profiles == info.scan_profiles) ||
                     info.profiles > static_cast<uint32_t>(p.profiles_per_block)) {
                     failure = "block info of scan " + std::to_string(scan_id) + " is inconsistent";
                 } else {
@@ -490,15 +574,23 @@ struct ProfileCamera::Impl {
                     if (size < need * sizeof(uint16_t)) {
                         failure = "block is shorter than its block info says";
                     } else {
-                        std::memcpy(&rec.raw[std::size_t{info.first_profile} * width], data,
-                                    need * sizeof(uint16_t));
+                        const std::size_t first = std::size_t{info.first_profile} * width;
+                        std::memcpy(&rec.raw[first], data, need * sizeof(uint16_t));
                         for (uint32_t k = 0; k < info.profiles; ++k) {
                             RowInfo& row = rec.row_info[info.first_profile + k];
                             row.encoder = info.encoder[k];
                             row.timestamp_s = info.timestamp_s[k];
                         }
+                        // y of a row depends on that row (encoder) or on row 0 (constant
+                        // speed), both known now; the rows still to come are rewritten when
+                        // they arrive. The whole vector costs microseconds and keeps one
+                        // formula (applyStageModel) for every row.
+                        applyStageModel(stage, rec.row_info);
+                        mapProfiles(mapping, data, &rec.row_info[info.first_profile],
+                                    static_cast<int>(info.profiles), &r.map.cells()[first]);
                         ++r.stats.blocks;
                         ++next_block;
+                        next_row += info.profiles;
                     }
                 }
             }
@@ -512,9 +604,10 @@ struct ProfileCamera::Impl {
             }
             if (in_scan && next_block == blocks_in_scan) {
                 last_scan_id = scan_id;
-                finish(rec);
+                finish(rec, r.map);
                 r.stats.lost_packets += missingPackets() - missing0;
                 r.stats.last_block_to_map_ms = msSince(popped);
+                r.stats.last_block_info_ms = slot_ms;
                 r.status = Status::kOk;
                 r.message = "ok";
                 return r;
@@ -522,18 +615,11 @@ struct ProfileCamera::Impl {
         }
     }
 
-    // Raw blocks -> calibrated recording (calibration/ holds the maths).
-    void finish(Recording& rec) const {
-        rec.missing_value = static_cast<uint16_t>(scan3d.invalid_data_value);
-        rec.sensor_to_world = sensorToWorld(scan3d.coordinate_a, scan3d.coordinate_c, p.roi_offset);
-        StageModel stage;
-        stage.source = p.y_source == "encoder" ? StageModel::Source::kEncoder
-                                               : StageModel::Source::kConstantSpeed;
-        stage.encoder_resolution_mm =
-            p.encoder_resolution_mm != 0.0 ? p.encoder_resolution_mm : scan3d.encoder_resolution_mm;
-        stage.speed_mm_s = p.stage_speed_mm_s;
-        stage.y_origin_mm = scan3d.stage_y_origin_mm + p.y_offset_mm;
-        applyStageModel(stage, rec.row_info);
+    // Raw blocks -> calibrated recording (calibration/ holds the maths); the map's cells are
+    // already converted, its metadata is set as toRangeMap() sets it.
+    void finish(Recording& rec, RangeMap& map) const {
+        rec.missing_value = missingValue();
+        rec.sensor_to_world = worldMapping();
         rec.camera = identity;
         rec.scan.roi_offset = p.roi_offset;
         rec.scan.profiles_per_block = p.profiles_per_block;
@@ -543,6 +629,11 @@ struct ProfileCamera::Impl {
         rec.scan.trigger = p.trigger;
         rec.pickcell_version = kVersion;
         rec.created = nowUtc();
+        map.row_info = rec.row_info;
+        map.grid.x_origin_mm = rec.sensor_to_world.x.offset;
+        map.grid.x_spacing_mm = rec.sensor_to_world.x.scale;
+        map.grid.y_origin_mm = rec.row_info.empty() ? 0.0 : rec.row_info.front().y_mm;
+        map.grid.y_spacing_mm = rec.scan.y_spacing_mm;
     }
 
     ScanResult grab() {
@@ -558,7 +649,9 @@ struct ProfileCamera::Impl {
             next.stats.attempts = r.stats.attempts;
             r = std::move(next);
             if (r.status != Status::kIncomplete) break;
+            recycle(r);
             r.recording = Recording{};  // never hand on a partial map
+            r.map = RangeMap{};
         }
         return r;
     }

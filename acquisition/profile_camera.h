@@ -58,7 +58,8 @@ struct ScanStatistics {
     int discarded_blocks = 0;           // idle blocks and blocks of older scans
     int timeouts = 0;                   // block waits that timed out
     uint64_t lost_packets = 0;          // stream's missing-packet count during this scan
-    double last_block_to_map_ms = 0.0;  // last block popped -> recording complete
+    double last_block_to_map_ms = 0.0;  // last block popped -> recording and range map complete
+    double last_block_info_ms = 0.0;    // ... of which reading its block info (GVCP round trips)
 };
 
 struct ScanResult {
@@ -74,6 +75,11 @@ struct ScanResult {
     Status status = Status::kNotGrabbed;
     std::string message = "grabScan() was not called";
     Recording recording;  // complete and calibrated only when ok()
+    // The calibrated map of `recording`, built block by block as they arrive so only the last
+    // block is converted after the scan ends; with no column correction it is bit-identical
+    // to toRangeMap(recording). A column correction (acquisition.column_correction_file) is in
+    // the map only: the recording format does not carry the table yet. Empty unless ok().
+    RangeMap map;
     ScanStatistics stats;
     bool ok() const { return status == Status::kOk; }
 };

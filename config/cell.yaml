@@ -42,6 +42,8 @@ acquisition:
   stage_speed_mm_s: 100
   # y shift added to the camera's stage origin ([-100000, 100000] mm)
   y_offset_mm: 0
+  # per-column z offsets (mm, one line per sensor column); empty = none
+  column_correction_file: ""
 
 plate:
   # zmax: paper's z_max threshold; plane: robust fitted plane (zmax | plane)

@@ -1,7 +1,10 @@
 // Sustained acquisition from the simulated camera over GigE Vision on loopback:
 // scans of 1280 x 2000 profiles, free-running, at several line rates. Reports achieved
 // profiles/s, incomplete blocks, lost packets and the latency from the last block's
-// arrival to the finished range map. Runs in its own loopback-only network namespace.
+// arrival to the finished range map (ScanResult::map, converted block by block), and the
+// CPU time the process spent per scan (camera server and client together). Before that, the
+// conversion alone on one core: the old path (toRangeMap of the whole scan after the last
+// block) against the new one (one block). Runs in its own loopback-only network namespace.
 #include <net/if.h>
 #include <sched.h>
 #include <sys/ioctl.h>
@@ -11,9 +14,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "acquisition/profile_camera.h"
+#include "calibration/sensor_to_world.h"
 #include "simcam/sim_camera_server.h"
 #include "tests/acquisition/synthetic_scan.h"
 
@@ -33,11 +38,74 @@ bool enterLoopbackOnlyNamespace() {
     return ok;
 }
 
+double cpuSeconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+// Conversion alone, single-threaded: wall and CPU medians of `repeats` runs, ms.
+template <class F>
+std::pair<double, double> timeIt(int repeats, F f) {
+    std::vector<double> wall, cpu;
+    for (int i = 0; i < repeats; ++i) {
+        const double c0 = cpuSeconds();
+        const auto t0 = Clock::now();
+        f();
+        wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        cpu.push_back(1e3 * (cpuSeconds() - c0));
+    }
+    return {median(wall), median(cpu)};
+}
+
+void conversionTable(const pickcell::Recording& rec, int block_rows) {
+    using namespace pickcell;
+    const CellMapping m = cellMapping(rec.sensor_to_world, rec.cols, rec.missing_value);
+    RangeMap map(rec.rows, rec.cols);
+    map.row_info = rec.row_info;
+    const RangeMap old_map = toRangeMap(rec);
+    mapProfiles(m, rec.raw.data(), rec.row_info.data(), rec.rows, map.cells().data());
+    std::printf("conversion of %d x %d, median of 15 (ms wall / cpu); mapProfiles %s toRangeMap\n",
+                rec.rows, rec.cols, identical(map, old_map) ? "bit-identical to" : "DIFFERS from");
+    const auto whole = timeIt(15, [&] {
+        volatile auto n = toRangeMap(rec).size();
+        (void)n;
+    });
+    const auto alloc = timeIt(15, [&] {
+        volatile auto n = RangeMap(rec.rows, rec.cols).size();
+        (void)n;
+    });
+    const auto all = timeIt(15, [&] {
+        mapProfiles(m, rec.raw.data(), rec.row_info.data(), rec.rows, map.cells().data());
+    });
+    const std::size_t last = static_cast<std::size_t>(rec.rows - block_rows) * rec.cols;
+    const auto one = timeIt(15, [&] {
+        mapProfiles(m, &rec.raw[last], &rec.row_info[rec.rows - block_rows], block_rows,
+                    &map.cells()[last]);
+    });
+    std::printf("  %-48s %7.2f / %7.2f\n", "toRangeMap, whole scan (old path, baseline)",
+                whole.first, whole.second);
+    std::printf("  %-48s %7.2f / %7.2f\n", "  of which RangeMap allocation + NaN fill", alloc.first,
+                alloc.second);
+    std::printf("  %-48s %7.2f / %7.2f\n", "mapProfiles, whole scan into a preallocated map",
+                all.first, all.second);
+    std::printf("  %-48s %7.2f / %7.2f\n", "mapProfiles, last block only (new path)", one.first,
+                one.second);
+}
+
 struct Row {
     double line_rate_hz;
     int scans = 0, failed = 0, incomplete = 0;
     unsigned long lost_packets = 0;
-    double profiles_per_s = 0, latency_median_ms = 0, latency_max_ms = 0;
+    bool identical = true;  // every map equals toRangeMap(recording) bit for bit
+    double profiles_per_s = 0, latency_median_ms = 0, latency_max_ms = 0, info_median_ms = 0;
+    double cpu_ms_per_scan = 0;
 };
 
 Row run(double line_rate_hz, int scans) {
@@ -67,32 +135,33 @@ Row run(double line_rate_hz, int scans) {
         return row;
     }
     cam.grabScan();  // first scan: the socket buffer is applied on the first frame
-    std::vector<double> latency;
+    std::vector<double> latency, info;
     long profiles = 0;
+    const double c0 = cpuSeconds();
     const auto t0 = Clock::now();
     for (int i = 0; i < scans; ++i) {
-        const ScanResult s = cam.grabScan();
+        ScanResult s = cam.grabScan();
         row.incomplete += s.stats.incomplete_buffers;
         row.lost_packets += s.stats.lost_packets;
         if (!s.ok()) {
             ++row.failed;
             continue;
         }
-        const auto m0 = Clock::now();
-        const RangeMap map = toRangeMap(s.recording);
-        const double map_ms =
-            std::chrono::duration<double, std::milli>(Clock::now() - m0).count();
-        latency.push_back(s.stats.last_block_to_map_ms + map_ms);
-        profiles += map.rows();
+        latency.push_back(s.stats.last_block_to_map_ms);
+        info.push_back(s.stats.last_block_info_ms);
+        profiles += s.map.rows();
         ++row.scans;
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    row.cpu_ms_per_scan = 1e3 * (cpuSeconds() - c0) / std::max(1, scans);
+    // One more scan, checked outside the timed loop: checking inside would stall the client
+    // long enough to lose the next scan's blocks.
+    const ScanResult check = cam.grabScan();
+    row.identical = check.ok() && identical(check.map, toRangeMap(check.recording));
     row.profiles_per_s = profiles / seconds;
-    std::sort(latency.begin(), latency.end());
-    if (!latency.empty()) {
-        row.latency_median_ms = latency[latency.size() / 2];
-        row.latency_max_ms = latency.back();
-    }
+    row.latency_median_ms = median(latency);
+    row.latency_max_ms = latency.empty() ? 0.0 : *std::max_element(latency.begin(), latency.end());
+    row.info_median_ms = median(info);
     return row;
 }
 
@@ -104,15 +173,23 @@ int main(int argc, char** argv) {
         return 1;
     }
     const int scans = argc > 1 ? std::atoi(argv[1]) : 20;
-    std::printf("scans of 1280 x 2000 profiles, blocks of 500, free-running, %d scans each\n",
+    pickcell::test::SyntheticScanSpec spec;
+    spec.rows = 2000;
+    spec.cols = 1280;
+    conversionTable(pickcell::test::syntheticScan(spec), 500);
+    std::printf("\nscans of 1280 x 2000 profiles, blocks of 500, free-running, %d scans each\n",
                 scans);
-    std::printf("%-12s %8s %8s %12s %11s %9s %14s %11s\n", "line rate", "scans", "failed",
-                "profiles/s", "incomplete", "lost pkt", "latency med ms", "max ms");
+    std::printf("%-10s %6s %6s %11s %10s %8s %10s %8s %9s %11s %10s\n", "line rate", "scans",
+                "failed", "profiles/s", "incomplete", "lost pkt", "latency ms", "max ms", "info ms",
+                "cpu ms/scan", "identical");
+    bool ok = true;
     for (double rate : {10000.0, 20000.0, 25000.0}) {  // 10 kHz: the baseline
         const Row r = run(rate, scans);
-        std::printf("%-12.0f %8d %8d %12.0f %11d %9lu %14.2f %11.2f\n", r.line_rate_hz, r.scans,
-                    r.failed, r.profiles_per_s, r.incomplete, r.lost_packets,
-                    r.latency_median_ms, r.latency_max_ms);
+        std::printf("%-10.0f %6d %6d %11.0f %10d %8lu %10.2f %8.2f %9.2f %11.1f %10s\n",
+                    r.line_rate_hz, r.scans, r.failed, r.profiles_per_s, r.incomplete,
+                    r.lost_packets, r.latency_median_ms, r.latency_max_ms, r.info_median_ms,
+                    r.cpu_ms_per_scan, r.identical ? "yes" : "NO");
+        ok = ok && r.identical;
     }
-    return 0;
+    return ok ? 0 : 1;
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "tests/acquisition/camera_fixture.h"
 
@@ -26,6 +27,16 @@ void expectSameScan(const Recording& want, const Recording& got, int col0 = 0) {
     }
 }
 
+// The map the camera builds block by block is the map of its recording, to the bit.
+void expectMapOfRecording(const ScanResult& scan) {
+    const RangeMap want = toRangeMap(scan.recording);
+    EXPECT_TRUE(identical(scan.map, want));
+    EXPECT_EQ(scan.map.grid.x_origin_mm, want.grid.x_origin_mm);
+    EXPECT_EQ(scan.map.grid.x_spacing_mm, want.grid.x_spacing_mm);
+    EXPECT_EQ(scan.map.grid.y_origin_mm, want.grid.y_origin_mm);
+    EXPECT_EQ(scan.map.grid.y_spacing_mm, want.grid.y_spacing_mm);
+}
+
 TEST_F(CameraTest, ScanEqualsServedSceneUnderSpeedRamp) {
     serve(spec_);
     ProfileCamera cam(clientParamsFor(spec_));
@@ -42,7 +53,8 @@ TEST_F(CameraTest, ScanEqualsServedSceneUnderSpeedRamp) {
 
     // The calibrated map: z within half a quantisation step of the true surface, x from
     // the column, y from the encoder (rows are not evenly spaced during the ramps).
-    const RangeMap map = toRangeMap(scan.recording);
+    expectMapOfRecording(scan);
+    const RangeMap& map = scan.map;
     int valid = 0;
     for (int r = 0; r < map.rows(); ++r) {
         for (int c = 0; c < map.cols(); ++c) {
@@ -71,6 +83,7 @@ TEST_F(CameraTest, FreeRunningScansFollowEachOtherComplete) {
         const ScanResult scan = cam.grabScan();
         ASSERT_TRUE(scan.ok()) << scan.message;
         expectSameScan(syntheticScan(spec_), scan.recording);
+        expectMapOfRecording(scan);
     }
 }
 
@@ -89,8 +102,8 @@ TEST_F(CameraTest, RoiAndScanLengthCropTheScan) {
     want.rows = 600;
     want.row_info.resize(600);
     expectSameScan(want, scan.recording, 100);
-    const RangeMap map = toRangeMap(scan.recording);
-    EXPECT_NEAR(map.grid.x_origin_mm, spec_.x_offset_mm + 100 * spec_.x_scale_mm, 1e-9);
+    expectMapOfRecording(scan);
+    EXPECT_NEAR(scan.map.grid.x_origin_mm, spec_.x_offset_mm + 100 * spec_.x_scale_mm, 1e-9);
 }
 
 TEST_F(CameraTest, RecordingThenLoadingGivesIdenticalMaps) {
@@ -147,6 +160,64 @@ TEST_F(CameraTest, ConstantSpeedModelUsesTimestamps) {
         EXPECT_NEAR(scan.recording.row_info[r].y_mm,
                     spec_.y_origin_mm - 3.0 + 250.0 * r / spec_.profile_rate_hz, 1e-6);
     }
+    expectMapOfRecording(scan);  // y of later blocks depends on row 0's time: still exact
+}
+
+// A per-sensor-column z correction from acquisition.column_correction_file shifts z of
+// every cell of that column in the map, with an ROI, and leaves x, y and the raw data alone.
+TEST_F(CameraTest, ColumnCorrectionShiftsZPerSensorColumn) {
+    const std::string file = testing::TempDir() + "pickcell-dz-" + std::to_string(getpid());
+    {
+        std::ofstream out(file);
+        out << "# dz per sensor column, mm\n";
+        for (int c = 0; c < spec_.cols; ++c) out << 0.001 * (c % 50) - 0.02 << "\n";
+    }
+    serve(spec_);
+    AcquisitionParams a = clientParamsFor(spec_);
+    a.roi_offset = 100;
+    a.roi_width = 300;
+    a.column_correction_file = file;
+    ProfileCamera cam(a);
+    ASSERT_TRUE(cam.open().ok()) << cam.status().message;
+    const ScanResult scan = cam.grabScan();
+    ASSERT_TRUE(scan.ok()) << scan.message;
+    const RangeMap plain = toRangeMap(scan.recording);  // the recording is uncorrected
+    int shifted = 0;
+    for (int r = 0; r < plain.rows(); ++r) {
+        for (int c = 0; c < plain.cols(); ++c) {
+            const Point3f &p = scan.map.at(r, c), &q = plain.at(r, c);
+            ASSERT_EQ(p.valid(), q.valid());
+            if (!p.valid()) continue;
+            const double dz = 0.001 * ((100 + c) % 50) - 0.02;
+            ASSERT_NEAR(p.z - q.z, dz, 1e-5) << r << "," << c;
+            ASSERT_EQ(p.x, q.x);
+            ASSERT_EQ(p.y, q.y);
+            shifted += dz != 0.0;
+        }
+    }
+    EXPECT_GT(shifted, plain.rows() * plain.cols() / 2);
+    std::filesystem::remove(file);
+}
+
+TEST_F(CameraTest, ColumnCorrectionOfAnotherSensorIsNamed) {
+    const std::string file = testing::TempDir() + "pickcell-dz-short-" + std::to_string(getpid());
+    std::ofstream(file) << "0.01\n0.02\n";
+    serve(spec_);
+    AcquisitionParams a = clientParamsFor(spec_);
+    a.column_correction_file = file;
+    CameraStatus s = ProfileCamera(a).open();
+    EXPECT_EQ(s.code, CameraStatus::Code::kBadConfig);
+    EXPECT_NE(s.message.find("holds 2 column offsets, but the sensor of camera at 127.0.0.1 "
+                             "has 640 columns"),
+              std::string::npos)
+        << s.message;
+    std::filesystem::remove(file);
+
+    a.column_correction_file = file + ".missing";
+    s = ProfileCamera(a).open();
+    EXPECT_EQ(s.code, CameraStatus::Code::kBadConfig);
+    EXPECT_NE(s.message.find("column_correction_file"), std::string::npos) << s.message;
+    EXPECT_NE(s.message.find(".missing: cannot open"), std::string::npos) << s.message;
 }
 
 }  // namespace
