@@ -67,7 +67,10 @@ struct ProfileCamera::Impl {
     uint32_t ring_address = 0, ring_slot_bytes = 0, ring_slots = 0;
     uint32_t last_scan_id = 0;  // newest scan seen: older blocks are stale
     int width = 0;
-    std::vector<uint8_t> slot;
+    // Destination of block-info reads. Shared with the read itself: a read abandoned at its
+    // deadline still writes here later, possibly after this object is gone (valgrind found
+    // that write into freed memory); a new connection gets a new buffer.
+    std::shared_ptr<std::vector<uint8_t>> slot;
     ColumnCorrection correction;  // from acquisition.column_correction_file, empty = none
     CellMapping mapping;          // raw -> cells for the open camera's ROI and Scan3d axes
 
@@ -374,7 +377,7 @@ struct ProfileCamera::Impl {
         arv_camera_start_acquisition(camera, err.out());
         if (err)
             return fail(Code::kError, "cannot start acquisition on " + where() + ": " + err.text());
-        slot.resize(
+        slot = std::make_shared<std::vector<uint8_t>>(
             std::min<std::size_t>(ring_slot_bytes, block_info::slotBytes(p.profiles_per_block)));
         return {Code::kOk, "ok"};
     }
@@ -418,13 +421,14 @@ struct ProfileCamera::Impl {
     Slot readSlot(uint32_t frame_id, BlockInfo* info) {
         const uint32_t at = ring_address + (frame_id % ring_slots) * ring_slot_bytes;
         ArvDevice* dev = device();
-        uint8_t* data = slot.data();
-        const guint32 size = static_cast<guint32>(slot.size());
-        if (!withDeadline(
-                [=] { return arv_device_read_memory(dev, at, size, data, nullptr) != 0; }))
+        std::shared_ptr<std::vector<uint8_t>> buf = slot;
+        if (!withDeadline([dev, at, buf] {
+                return arv_device_read_memory(dev, at, static_cast<guint32>(buf->size()),
+                                              buf->data(), nullptr) != 0;
+            }))
             return Slot::kDead;
         std::string why;
-        if (!decodeBlockInfo(slot.data(), slot.size(), info, &why)) return Slot::kOverwritten;
+        if (!decodeBlockInfo(buf->data(), buf->size(), info, &why)) return Slot::kOverwritten;
         return info->frame_id == (frame_id & 0xffff) ? Slot::kOk : Slot::kOverwritten;
     }
 
