@@ -26,3 +26,7 @@ else()
     message(WARNING "valgrind not found: camera_loss_leak_valgrind will fail (scripts/install-deps)")
 endif()
 set_tests_properties(camera_loss_leak_valgrind PROPERTIES TIMEOUT 240)
+
+# A simulator-rendered scene served and scanned over GigE Vision, in its own namespace.
+pickcell_add_test(known_scene_test.cpp pickcell_acquisition pickcell_simcam pickcell_sim pickcell_core)
+target_sources(known_scene_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
