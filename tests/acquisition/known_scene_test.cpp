@@ -29,7 +29,7 @@ sim::SensorParams rampSensor() {
     return p;
 }
 
-TEST(KnownScene, ScanOverGigEEqualsTheSimulatorsMapUnderASpeedRamp) {
+TEST(SimulatedSceneOverGigE, ScanEqualsTheSimulatorsMapUnderASpeedRamp) {
     sim::Scene scene = sim::testing::emptyScene();
     scene.parts.push_back({"box", pose(75.1, 32.55, 6.0)});
     scene.parts.push_back({"pin", pose(25.0, 60.0, 5.0, 90.0)});
