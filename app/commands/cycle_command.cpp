@@ -59,7 +59,7 @@ Command addCycleCommand(CLI::App& app) {
             acquire_ms =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                     .count();
-            map = toRangeMap(scan.recording);
+            map = scan.map;  // calibrated block by block, with any column correction
             source = "gige://" + acq.address + " " + cam.identity().serial;
         }
         CycleOutcome cycle = runPickCycle(map, models, config, source);

@@ -89,7 +89,7 @@ Command addDemoCommand(CLI::App& app) {
         sim::saveTruth(truth_scan.truth, (out / "recording").string());
 
         // 4. The pick cycle.
-        const RangeMap map = toRangeMap(scan.recording);
+        const RangeMap& map = scan.map;  // built block by block as the scan arrived
         CycleOutcome cycle =
             runPickCycle(map, modelsFrom(db, plate.model), config, sim_scan.source);
         cycle.report.stage_ms["acquire"] = acquire_ms;

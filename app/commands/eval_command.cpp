@@ -117,15 +117,18 @@ Command addEvalCommand(CLI::App& app) {
                 throw Error("eval: scene " + std::to_string(seed) +
                             ": rendering failed: " + rendered.message);
             Recording recording = rendered.recording;
+            RangeMap map;
             std::string source = "sim seed " + std::to_string(seed);
             if (opt->camera_path) {
                 SimulatedScan scan =
                     scanSimulated(rendered.recording, sensor, config.acquisition, opt->address);
                 if (!scan.scan.ok()) throw Error("eval: scan failed: " + scan.scan.message);
                 recording = std::move(scan.scan.recording);
+                map = std::move(scan.scan.map);
                 source = scan.source;
+            } else {
+                map = toRangeMap(recording);
             }
-            const RangeMap map = toRangeMap(recording);
             const auto t0 = std::chrono::steady_clock::now();
             const CycleOutcome cycle = runPickCycle(map, models, config, source);
             SceneScore score = scoreCycle(cycle, rendered.truth, EvaluationParams{});
