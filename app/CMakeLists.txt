@@ -20,8 +20,9 @@ target_link_libraries(pickcell PRIVATE pickcell_server)
 
 # The pick cycle shared by cycle, serve, replay, demo and eval.
 add_library(pickcell_cell cell/pick_cycle.cpp cell/overlay.cpp cell/part_templates.cpp
-    cell/truth_check.cpp)
+    cell/truth_check.cpp cell/cell_session.cpp cell/sim_bin.cpp)
 target_link_libraries(pickcell_cell PUBLIC pickcell_config pickcell_server pickcell_matching
-    pickcell_segmentation pickcell_templates pickcell_sim pickcell_core
-    PRIVATE nlohmann_json::nlohmann_json)
+    pickcell_segmentation pickcell_templates pickcell_acquisition pickcell_simcam pickcell_sim
+    pickcell_core
+    PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog)
 target_link_libraries(pickcell PRIVATE pickcell_cell)

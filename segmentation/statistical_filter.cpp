@@ -211,6 +211,14 @@ FilterResult statisticalFilter(const RangeMap& map, const CellIndices& cells,
     const NeighbourDistances nd =
         meanNeighbourDistances(map, cells, params.neighbours, params.max_search_mm);
     out.isolated = nd.isolated;
+    if (!cells.empty() && nd.isolated == static_cast<int>(cells.size())) {
+        // Only stray cells (an empty plate's noise): no distance statistics
+        // exist, and every cell would fail any threshold anyway.
+        out.removed = nd.isolated;
+        out.ok = true;
+        out.message = "all " + std::to_string(cells.size()) + " points are isolated: none kept";
+        return out;
+    }
     out.stats = distanceStats(nd.d_mean, params);
     if (!out.stats.ok) {
         out.message = "statistical filter: " + out.stats.message;

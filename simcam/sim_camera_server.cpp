@@ -140,20 +140,21 @@ struct SimCameraServer::Impl {
         arv_fake_camera_write_memory(cam, address, static_cast<guint32>(length), padded.data());
     }
 
+    std::optional<Recording> fetch() {
+        try {
+            return source();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "simulated camera: scene source failed: %s\n", e.what());
+            return std::nullopt;
+        }
+    }
     void prefetch() {
-        next = std::async(std::launch::async, [this]() -> std::optional<Recording> {
-            try {
-                return source();
-            } catch (const std::exception& e) {
-                std::fprintf(stderr, "simulated camera: scene source failed: %s\n", e.what());
-                return std::nullopt;
-            }
-        });
+        next = std::async(std::launch::async, [this] { return fetch(); });
     }
 
     std::optional<Recording> takeNext() {
         if (exhausted) return std::nullopt;
-        std::optional<Recording> r = next.get();
+        std::optional<Recording> r = params.prefetch ? next.get() : fetch();
         if (r && (r->cols != params.sensor_width ||
                   r->raw.size() != static_cast<std::size_t>(r->rows) * r->cols ||
                   r->row_info.size() != static_cast<std::size_t>(r->rows))) {
@@ -166,7 +167,7 @@ struct SimCameraServer::Impl {
             exhausted = true;
             return std::nullopt;
         }
-        prefetch();
+        if (params.prefetch) prefetch();
         return r;
     }
 
@@ -327,7 +328,7 @@ SimCameraServer::SimCameraServer(const SimCameraParams& params, ScanSource sourc
     // Registers first, the fill callback last: the camera thread is already running, but
     // no client can stream before it finds a consistent register space.
     impl_->initRegisters();
-    impl_->prefetch();
+    if (params.prefetch) impl_->prefetch();
     arv_fake_camera_set_fill_pattern(impl_->cam, &Impl::fillCallback, impl_.get());
 }
 

@@ -39,6 +39,10 @@ struct SimCameraParams {
     double encoder_resolution_mm = 0.01;   // EncoderResolution, mm per count
     double stage_y_origin_mm = 0.0;        // StageYOrigin: y of encoder count 0
     bool offer_coord3d = true;             // false: a 2D camera offering Mono16 only (tests)
+    // true: the next scan is asked of the source while this one streams (a slow
+    // renderer overlaps the stream); false: when the scan starts, so a scene that
+    // changes between scans (serve --simulate) is always scanned as it is now.
+    bool prefetch = true;
 
     bool isValid(std::string* error = nullptr) const;
 };

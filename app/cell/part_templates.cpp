@@ -1,7 +1,10 @@
 #include "app/cell/part_templates.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 
+#include "core/error.h"
 #include "sim/physics.h"
 #include "sim/render.h"
 
@@ -131,6 +134,21 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
     out.message = std::to_string(out.templates.size()) + " faces of '" + part.name + "' from " +
                   std::to_string(params.drops) + " drops";
     return out;
+}
+
+TemplateDatabase simulatorTemplates(const std::string& dir, const sim::PartLibrary& library,
+                                    const sim::SensorParams& sensor, const PlateModel& plate,
+                                    const SegmentationParams& seg, uint64_t seed) {
+    TemplateDatabase db = TemplateDatabase::openOrCreate(dir);
+    if (!db.entries().empty()) return db;
+    for (const std::string& name : library.names()) {
+        const PartTemplatesResult r =
+            partTemplates(library.at(name), sensor, plate, seg, FaceSearchParams{}, seed);
+        if (!r.ok) throw Error("templates of '" + name + "': " + r.message);
+        for (const PartTemplate& t : r.templates) db.add(t.entry);
+        spdlog::debug("{}", r.message);
+    }
+    return db;
 }
 
 }  // namespace pickcell

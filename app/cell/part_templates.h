@@ -49,6 +49,13 @@ Symmetry templateSymmetry(const std::vector<sim::Symmetry>& part_symmetries,
 // The organised cut of a cluster: its bounding box of the map, other cells missing.
 RangeMap cutCluster(const RangeMap& map, const CellIndices& cells);
 
+// The template database of every part of `library`: loaded if `dir` holds one,
+// otherwise authored there from the part models (as `template from-mesh` does).
+// Throws Error if a part gives no template. (demo, serve --simulate)
+TemplateDatabase simulatorTemplates(const std::string& dir, const sim::PartLibrary& library,
+                                    const sim::SensorParams& sensor, const PlateModel& plate,
+                                    const SegmentationParams& seg, uint64_t seed);
+
 // An empty-plate scan of the sensor, fitted: what `calibrate plate` does at a
 // real cell with an empty plate.
 PlateFit simulatedPlate(const sim::SensorParams& sensor, const PlateParams& params, uint64_t seed);

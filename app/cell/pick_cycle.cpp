@@ -193,9 +193,13 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                              {"map", {{"rows", map.rows()}, {"cols", map.cols()}}},
                              {"clusters", clusters},
                              {"picks", picks},
-                             {"stage_ms", nlohmann::json(outcome.report.stage_ms)}};
-    // Timings differ run to run; everything else is deterministic.
+                             {"timings", "timings.json"}};
+    // result.json depends on the input and the configuration only (the same
+    // scan gives the same bytes: replay compares them); wall-clock timings
+    // differ run to run and go to their own file.
     writeFileAtomically((fs::path(dir) / "result.json").string(), result.dump(2) + "\n");
+    const nlohmann::json timings = {{"stage_ms", nlohmann::json(outcome.report.stage_ms)}};
+    writeFileAtomically((fs::path(dir) / "timings.json").string(), timings.dump(2) + "\n");
 
     if (outputs.overlay_png) {
         const cv::Mat img = renderOverlay(map, overlay_clusters, overlay_picks);

@@ -45,8 +45,9 @@ CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate);
 CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,
                           const std::string& source);
 
-// result.json, overlay.png, clusters.ply and disparity maps, as config.outputs
-// asks. Throws FileError naming the file that cannot be written.
+// result.json (deterministic: no timings), timings.json (per-stage wall-clock
+// ms), overlay.png, clusters.ply and disparity maps, as config.outputs asks.
+// Throws FileError naming the file that cannot be written.
 void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                        const OutputParams& outputs, const std::string& dir);
 

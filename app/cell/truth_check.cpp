@@ -1,6 +1,7 @@
 #include "app/cell/truth_check.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 
 namespace pickcell {
@@ -51,6 +52,34 @@ int majorityPart(const sim::GroundTruth& truth, const CellIndices& cells) {
         }
     }
     return 2 * best_votes > total ? best : -1;
+}
+
+PickCheck checkPick(const sim::GroundTruth& truth, const CellIndices& cells,
+                    const std::string& part_name, const Eigen::Isometry3d& T_world_model,
+                    const PickTolerance& tolerance) {
+    PickCheck c;
+    c.part = majorityPart(truth, cells);
+    if (c.part < 0) {
+        c.message = "the cluster is mostly plate or missing data: no part";
+        return c;
+    }
+    const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(c.part)];
+    c.error = poseError(T_world_model, gt.T_world_part, gt.symmetries);
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "%.3f mm, %.3f deg", c.error.translation_mm,
+                  c.error.rotation_deg);
+    if (gt.name != part_name) {
+        c.message = "picked as '" + part_name + "' but the part is '" + gt.name + "'";
+    } else if (!gt.pickable) {
+        c.message = "part " + std::to_string(c.part) + " is covered by another part";
+    } else if (c.error.translation_mm >= tolerance.translation_mm ||
+               c.error.rotation_deg >= tolerance.rotation_deg) {
+        c.message = std::string("pose error ") + detail + " is over the tolerance";
+    } else {
+        c.ok = true;
+        c.message = std::string("right part, pose within ") + detail;
+    }
+    return c;
 }
 
 }  // namespace pickcell

@@ -25,4 +25,22 @@ PoseError poseError(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_t
 // missing or outliers.
 int majorityPart(const sim::GroundTruth& truth, const CellIndices& cells);
 
+// One pick judged against the truth: the cluster's majority part must be the
+// part picked, nothing may lie over it, and the pose must be within tolerance.
+struct PickCheck {
+    bool ok = false;  // starts pessimistic
+    int part = -1;    // majorityPart of the cluster, -1 if none
+    PoseError error;  // against that part's true pose (when part >= 0)
+    std::string message = "checkPick was not called";
+};
+
+struct PickTolerance {
+    double translation_mm = 1.0;
+    double rotation_deg = 1.0;
+};
+
+PickCheck checkPick(const sim::GroundTruth& truth, const CellIndices& cells,
+                    const std::string& part_name, const Eigen::Isometry3d& T_world_model,
+                    const PickTolerance& tolerance = {});
+
 }  // namespace pickcell

@@ -29,6 +29,8 @@ Command addHistoryCommand(CLI::App& app);
 Command addCycleCommand(CLI::App& app);
 Command addCalibrateCommand(CLI::App& app);
 Command addTemplateCommand(CLI::App& app);
+Command addServeCommand(CLI::App& app);
+Command addReplayCommand(CLI::App& app);
 // A subcommand that a later module provides; running it says so and exits 3.
 Command addPendingCommand(CLI::App& app, const std::string& name, const std::string& what);
 

@@ -1,12 +1,13 @@
 // `pickcell cycle`: one pick cycle from a camera or a recording.
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "acquisition/profile_camera.h"
+#include "app/cell/cell_session.h"
 #include "app/cell/pick_cycle.h"
+#include "app/commands/cell_files.h"
 #include "app/commands/command.h"
 #include "app/server/cycle_history.h"
 #include "core/cloud_io.h"
@@ -16,18 +17,13 @@ namespace pickcell {
 
 Command addCycleCommand(CLI::App& app) {
     struct Options {
-        std::string config, templates, plate, camera, replay, out, unit = "mm";
+        CellFiles files;
+        std::string camera, replay, out, unit = "mm";
     };
     auto opt = std::make_shared<Options>();
     Command cmd;
     cmd.parser = app.add_subcommand("cycle", "Run one pick cycle: acquire, segment, match, rank");
-    cmd.parser->add_option("--config", opt->config, "cell.yaml")->check(CLI::ExistingFile);
-    cmd.parser->add_option("--templates", opt->templates, "Template database folder")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    cmd.parser->add_option("--plate", opt->plate, "Plate model (pickcell calibrate plate)")
-        ->required()
-        ->check(CLI::ExistingFile);
+    addCellFileOptions(*cmd.parser, opt->files);
     auto* camera = cmd.parser->add_option("--camera", opt->camera, "Scan from this camera address");
     auto* replay = cmd.parser->add_option(
         "--replay", opt->replay, "Use this recording folder, organised PCD or SICK JSON instead");
@@ -36,9 +32,8 @@ Command addCycleCommand(CLI::App& app) {
         ->check(CLI::IsMember({"mm", "m"}));
     cmd.parser->add_option("--out", opt->out, "Result folder (default outputs.dir)");
     cmd.run = [opt]() -> int {
-        const CellConfig config = opt->config.empty() ? CellConfig{} : loadCellConfig(opt->config);
-        const TemplateDatabase db = TemplateDatabase::open(opt->templates);
-        const CellModels models = modelsFrom(db, loadPlateModel(opt->plate));
+        const CellConfig config = loadConfigOrDefaults(opt->files.config);
+        const CellModels models = loadCellModels(opt->files);
         const std::string out = opt->out.empty() ? config.outputs.dir : opt->out;
 
         RangeMap map;
@@ -50,25 +45,18 @@ Command addCycleCommand(CLI::App& app) {
         } else {
             AcquisitionParams acq = config.acquisition;
             if (!opt->camera.empty()) acq.address = opt->camera;
-            const auto t0 = std::chrono::steady_clock::now();
             ProfileCamera cam(acq);
-            const CameraStatus status = cam.open();
-            if (!status.ok()) throw Error("camera: " + status.message);
-            const ScanResult scan = cam.grabScan();
-            if (!scan.ok()) throw Error("scan: " + scan.message);
-            acquire_ms =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                    .count();
+            const Acquisition scan = acquireScan(cam);
+            if (!scan.ok) throw Error(scan.message);
+            acquire_ms = scan.ms;
             map = toRangeMap(scan.recording);
-            source = "gige://" + acq.address + " " + cam.identity().serial;
+            source = scan.source;
         }
         CycleOutcome cycle = runPickCycle(map, models, config, source);
         if (acquire_ms > 0) cycle.report.stage_ms["acquire"] = acquire_ms;
         std::filesystem::create_directories(out);
         CycleHistory history((std::filesystem::path(out) / "cycles.sqlite").string());
-        const std::vector<HistoryEntry> previous = history.last(1);
-        cycle.report.cycle = previous.empty() ? 1 : previous.front().cycle + 1;
-        history.append(cycle.report);
+        appendCycle(history, cycle.report);
         if (!cycle.ok) {
             spdlog::error("cycle: {}", cycle.message);
             return kExitFailure;

@@ -13,6 +13,7 @@
 #include "acquisition/profile_camera.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
+#include "app/cell/sim_bin.h"
 #include "app/cell/truth_check.h"
 #include "app/commands/command.h"
 #include "core/error.h"
@@ -29,23 +30,6 @@ using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-// The template database of the simulator's parts: loaded if `dir` holds one,
-// otherwise authored from the part models (as `template from-mesh` does).
-TemplateDatabase demoTemplates(const std::string& dir, const sim::PartLibrary& library,
-                               const sim::SensorParams& sensor, const PlateModel& plate,
-                               const SegmentationParams& seg, uint64_t seed) {
-    TemplateDatabase db = TemplateDatabase::openOrCreate(dir);
-    if (!db.entries().empty()) return db;
-    for (const std::string& name : library.names()) {
-        const PartTemplatesResult r =
-            partTemplates(library.at(name), sensor, plate, seg, FaceSearchParams{}, seed);
-        if (!r.ok) throw Error("demo: templates of '" + name + "': " + r.message);
-        for (const PartTemplate& t : r.templates) db.add(t.entry);
-        spdlog::debug("{}", r.message);
-    }
-    return db;
 }
 
 }  // namespace
@@ -79,8 +63,8 @@ Command addDemoCommand(CLI::App& app) {
         auto t = Clock::now();
         const PlateFit plate = simulatedPlate(sensor, config.plate, opt->seed);
         if (!plate.ok) throw Error("demo: plate calibration failed: " + plate.message);
-        const TemplateDatabase db = demoTemplates((out / "templates").string(), library, sensor,
-                                                  plate.model, seg, opt->seed);
+        const TemplateDatabase db = simulatorTemplates((out / "templates").string(), library,
+                                                       sensor, plate.model, seg, opt->seed);
         const double setup_ms = msSince(t);
 
         // 2. A bin scene and its ground truth.
@@ -96,17 +80,11 @@ Command addDemoCommand(CLI::App& app) {
 
         // 3. The scan, over GigE Vision: camera served on loopback, ProfileCamera client.
         t = Clock::now();
-        SimCameraParams cam_params;
-        cam_params.address = opt->address;
-        cam_params.encoder_resolution_mm = sensor.encoder_mm_per_tick;
-        cam_params = simCameraParamsFor(truth_scan.recording, cam_params);
+        const SimCameraParams cam_params =
+            simCameraFor(truth_scan.recording, sensor, opt->address, SimCameraParams{}.serial);
         SimCameraServer server(cam_params, recordingSource({truth_scan.recording}));
-        AcquisitionParams acq = config.acquisition;
-        acq.address = opt->address;
-        acq.roi_width = truth_scan.recording.cols;
-        acq.profiles_per_scan = truth_scan.recording.rows;
-        acq.profile_rate_hz = 20000.0;
-        acq.exposure_us = 40.0;
+        const AcquisitionParams acq =
+            acquisitionFor(truth_scan.recording, config.acquisition, opt->address);
         ProfileCamera camera(acq);
         const CameraStatus status = camera.open();
         if (!status.ok()) throw Error("demo: camera: " + status.message);
@@ -144,22 +122,20 @@ Command addDemoCommand(CLI::App& app) {
         int wrong = 0;
         for (std::size_t i = 0; i < cycle.report.picks.size(); ++i) {
             const Pick& p = cycle.matching.picks[i];
-            const int part =
-                majorityPart(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells);
-            if (part < 0) {
+            const PickCheck check =
+                checkPick(truth, cycle.segmentation.clusters[cycle.selected[p.cluster]].cells,
+                          p.part, cycle.T_world_model[i]);
+            wrong += check.ok ? 0 : 1;
+            if (check.part < 0) {
                 std::printf("%3d %-12s %-12s\n", cycle.report.picks[i].id, p.part.c_str(),
                             "(none)");
-                ++wrong;
                 continue;
             }
-            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(part)];
-            const PoseError e = poseError(cycle.T_world_model[i], gt.T_world_part, gt.symmetries);
-            const bool ok =
-                gt.name == p.part && gt.pickable && e.translation_mm < 1.0 && e.rotation_deg < 1.0;
-            wrong += ok ? 0 : 1;
+            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(check.part)];
             std::printf("%3d %-12s %-12s %-9s %10.3f %10.3f%s\n", cycle.report.picks[i].id,
                         p.part.c_str(), gt.name.c_str(), gt.pickable ? "yes" : "NO",
-                        e.translation_mm, e.rotation_deg, ok ? "" : "  <- false pick");
+                        check.error.translation_mm, check.error.rotation_deg,
+                        check.ok ? "" : "  <- false pick");
         }
         int pickable = 0;
         for (const sim::PartTruth& gt : truth.parts) pickable += gt.pickable ? 1 : 0;

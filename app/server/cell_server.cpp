@@ -313,7 +313,10 @@ void CellServer::Impl::collectCycle() {
         to = requester;
         last = std::move(result);
     }
-    last.cycle = ++cycles;
+    // A cycle function that numbers its cycles (the cell's history, which
+    // outlives a server restart) keeps its number; otherwise count from 1.
+    ++cycles;
+    if (last.cycle <= 0) last.cycle = cycles;
     last_error = last.ok ? "" : last.error;
     picked.clear();
     auto it = connections.find(to);

@@ -13,3 +13,17 @@ add_dependencies(demo_test pickcell)
 pickcell_add_test(sim_serve_test.cpp pickcell_core)
 target_sources(sim_serve_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
 add_dependencies(sim_serve_test pickcell)
+# `pickcell serve --simulate` as a process: a robot empties the simulated bin,
+# every pick checked against the ground truth (own network namespace).
+pickcell_add_test(serve_sim_bin_test.cpp pickcell_cell)
+target_sources(serve_sim_bin_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
+target_link_libraries(serve_sim_bin_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(serve_sim_bin_test pickcell)
+# `pickcell serve --camera` with a `pickcell sim serve` camera killed mid-cycle.
+pickcell_add_test(serve_camera_loss_test.cpp pickcell_core)
+target_sources(serve_camera_loss_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
+target_link_libraries(serve_camera_loss_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(serve_camera_loss_test pickcell)
+# `pickcell replay`: byte-identical runs, a corrupt input in the batch.
+pickcell_add_test(replay_test.cpp pickcell_core)
+add_dependencies(replay_test pickcell)

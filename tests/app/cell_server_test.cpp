@@ -13,71 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "tests/app/line_client.h"
 
 namespace pickcell {
 namespace {
 
 using namespace std::chrono_literals;
-
-// A blocking line client with a receive timeout, as a robot controller would use.
-class Client {
-  public:
-    explicit Client(int port) {
-        fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-        sockaddr_in a{};
-        a.sin_family = AF_INET;
-        a.sin_port = htons(static_cast<uint16_t>(port));
-        ::inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-        connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-    }
-    ~Client() { close(); }
-    void close() {
-        if (fd_ >= 0) ::close(fd_);
-        fd_ = -1;
-    }
-    bool connected() const { return connected_; }
-    void sendRaw(const std::string& bytes) {
-        std::size_t done = 0;
-        while (done < bytes.size()) {
-            const ssize_t n = ::send(fd_, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL);
-            if (n <= 0) return;
-            done += static_cast<std::size_t>(n);
-        }
-    }
-    // The next reply line, or "" after the timeout.
-    std::string line(std::chrono::milliseconds timeout = 3000ms) {
-        const auto until = std::chrono::steady_clock::now() + timeout;
-        for (;;) {
-            const auto nl = buf_.find('\n');
-            if (nl != std::string::npos) {
-                std::string l = buf_.substr(0, nl);
-                buf_.erase(0, nl + 1);
-                return l;
-            }
-            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                until - std::chrono::steady_clock::now());
-            if (left.count() <= 0) return "";
-            pollfd p{fd_, POLLIN, 0};
-            if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return "";
-            char tmp[4096];
-            const ssize_t n = ::recv(fd_, tmp, sizeof tmp, 0);
-            if (n <= 0) return "";
-            buf_.append(tmp, static_cast<std::size_t>(n));
-        }
-    }
-    std::string ask(const std::string& request) {
-        sendRaw(request + "\n");
-        return line();
-    }
-    nlohmann::json askJson(const std::string& request) {
-        return nlohmann::json::parse(ask(request));
-    }
-
-  private:
-    int fd_ = -1;
-    bool connected_ = false;
-    std::string buf_;
-};
+using testing::Client;
 
 CycleReport twoPicks() {
     CycleReport r;
