@@ -25,11 +25,11 @@ class ServeCameraLoss : public testing::TempDirTest {
     void SetUp() override {
         TempDirTest::SetUp();
         ASSERT_EQ(testing::teachCell(dir_.string()), "");
-        // A slow scan (1280 profiles at 2 kHz: 0.64 s in 3 blocks), so that the
-        // camera can be killed while a block is on its way.
+        // A slow scan (1280 profiles at 2 kHz: 0.64 s in 10 blocks of 64 ms), so
+        // that the camera can be killed while blocks are on their way.
         write("cell.yaml",
               "acquisition:\n  profiles_per_scan: 1280\n  profile_rate_hz: 2000\n"
-              "  exposure_us: 40\n");
+              "  profiles_per_block: 128\n  exposure_us: 40\n");
     }
     std::vector<std::string> camera() const {
         return {PICKCELL_BINARY, "-q", "sim", "serve", "--seed", "2", "--parts", "3"};
@@ -63,8 +63,11 @@ TEST_F(ServeCameraLoss, ErrorReplyWithinTheBoundThenRecovery) {
     EXPECT_EQ(r["reply"], "error") << lost;
     EXPECT_EQ(r["code"], "CYCLE") << lost;
     EXPECT_NE(r["message"].get<std::string>().find("127.0.0.1"), std::string::npos) << lost;
-    // block_timeout_ms 500 x max_timeouts 3 = 1.5 s after the last block.
-    EXPECT_LT(reply_s, 2.5) << lost;
+    // The acquisition bound: max_timeouts (3) waits of block_timeout_ms (500)
+    // plus one block period (64 ms) each, after the last block; plus slack
+    // for a loaded machine.
+    constexpr double kBoundS = 3 * (0.5 + 0.064);
+    EXPECT_LT(reply_s, kBoundS + 0.8) << lost;
     std::printf("error reply %.2f s after the camera was killed: %s\n", reply_s, lost.c_str());
 
     // The server is up and says what went wrong; no camera, no result.
