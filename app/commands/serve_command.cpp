@@ -135,7 +135,10 @@ Command addServeCommand(CLI::App& app) {
                            "authored from the simulator's parts if empty)");
     cmd.parser->add_option("--plate", opt->plate, "Plate model (pickcell calibrate plate)")
         ->check(CLI::ExistingFile);
-    cmd.parser->add_option("--camera", opt->camera, "Camera address (default acquisition.address)");
+    cmd.parser->add_option(
+        "--camera", opt->camera,
+        "Camera address (default acquisition.address; with --simulate the loopback "
+        "address the simulated camera serves on)");
     cmd.parser->add_option("--out", opt->out, "Output folder: cycles.sqlite, cycle-NNNN/")
         ->capture_default_str();
     cmd.parser->add_option("--listen", opt->listen,
