@@ -17,6 +17,7 @@
 #include "segmentation/plate.h"
 #include "sim/truth.h"
 #include "tests/app/line_client.h"
+#include "tests/run_pickcell.h"
 #include "tests/served_process.h"
 #include "tests/temp_dir_test.h"
 
@@ -62,7 +63,9 @@ TEST_F(ServeSimBin, RobotEmptiesTheBinWithTruePicksOnly) {
     const sim::PartLibrary library = sim::PartLibrary::standard();
     int picks_checked = 0;
     int parts_left = kParts;
+    int cycles = 0;
     for (int cycle = 1; cycle <= kParts + 2; ++cycle) {
+        cycles = cycle;
         const std::string reply = robot.ask("TRIGGER", 30000ms);
         ASSERT_FALSE(reply.empty()) << "no reply to TRIGGER " << cycle;
         const nlohmann::json r = nlohmann::json::parse(reply);
@@ -110,11 +113,17 @@ TEST_F(ServeSimBin, RobotEmptiesTheBinWithTruePicksOnly) {
     EXPECT_EQ(parts_left, 0) << "the robot stopped with parts in the bin";
     EXPECT_GT(picks_checked, 0);
 
-    // The history has every cycle; SIGTERM stops the server cleanly.
-    EXPECT_TRUE(fs::exists(path("out/cycles.sqlite")));
+    // SIGTERM stops the server cleanly; the history has every cycle.
     const int status = serve.terminate();
     EXPECT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0);
+    const testing::PickcellRun history = testing::runPickcell("history -n 50 --out " + path("out"));
+    ASSERT_EQ(history.exit_code, 0) << history.output;
+    int listed = 0;
+    for (auto at = history.output.find("SIMBIN  yes"); at != std::string::npos;
+         at = history.output.find("SIMBIN  yes", at + 1))
+        ++listed;
+    EXPECT_EQ(listed, cycles) << history.output;
 }
 
 }  // namespace
