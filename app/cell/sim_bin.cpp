@@ -75,10 +75,14 @@ std::string SimBin::update() {
     // Highest index first: removing a part shifts the indices above it.
     for (auto it = taken.rbegin(); it != taken.rend(); ++it) {
         const sim::SceneResult rest = sim::removePart(scene, *it, library_, drop_);
+        // Every other part is still there or fell off the plate; anything else
+        // is a failed simulation, never an emptied bin.
+        if (rest.scene.parts.size() + rest.lost_parts + 1 != scene.parts.size()) {
+            return "removing part " + std::to_string(*it) + " failed: " + rest.message;
+        }
         if (!rest.settled) spdlog::warn("simulated bin: {}", rest.message);
-        if (rest.scene.parts.size() + 1 < scene.parts.size()) {
-            spdlog::info("simulated bin: {} parts fell off the plate",
-                         scene.parts.size() - 1 - rest.scene.parts.size());
+        if (rest.lost_parts > 0) {
+            spdlog::info("simulated bin: {} parts fell off the plate", rest.lost_parts);
         }
         scene = rest.scene;
     }
@@ -86,7 +90,7 @@ std::string SimBin::update() {
     if (!scan.ok) return "rendering failed: " + scan.message;
     std::lock_guard<std::mutex> lock(mutex_);
     scene_ = std::move(scene);
-    taken_.clear();
+    taken_.clear();  // no PICKED meanwhile: the server refuses it during a cycle
     served_ = std::move(scan.recording);
     truth_ = std::move(scan.truth);
     ++renders_;
@@ -111,8 +115,8 @@ Acquisition SimBin::scan(ProfileCamera& camera) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         truth = truth_;
+        spdlog::debug("simulated bin: scanning render {}", renders_);
     }
-    spdlog::debug("simulated bin: scanning render {}", renders_);
     Acquisition a = acquireScan(camera);
     if (!a.ok) return a;
     std::lock_guard<std::mutex> lock(mutex_);
