@@ -123,45 +123,47 @@ int runServe(const ServeOptions& o) {
     return kExitOk;
 }
 
+void addServeOptions(CLI::App& serve, ServeOptions& o) {
+    serve.add_option("--config", o.config, "cell.yaml")->check(CLI::ExistingFile);
+    serve.add_option("--templates", o.templates,
+                     "Template database folder (--simulate: default OUT/templates, "
+                     "authored from the simulator's parts if empty)");
+    serve.add_option("--plate", o.plate, "Plate model (pickcell calibrate plate)")
+        ->check(CLI::ExistingFile);
+    serve.add_option("--camera", o.camera,
+                     "Camera address (default acquisition.address; with --simulate the loopback "
+                     "address the simulated camera serves on)");
+    serve.add_option("--out", o.out, "Output folder: cycles.sqlite, cycle-NNNN/")
+        ->capture_default_str();
+    serve.add_option("--listen", o.listen, "Listen address (default robot.listen_address)");
+    serve.add_option("--port", o.port, "TCP port, 0 = any free (default robot.port)")
+        ->check(CLI::Range(0, 65535));
+    serve.add_flag("--record", o.record, "Save every cycle's scan as a recording");
+    CLI::Option* simulate =
+        serve.add_flag("--simulate", o.simulate,
+                       "Serve a simulated bin as the camera; PICKED removes the part from it");
+    serve.add_option("--seed", o.sim.seed, "Simulated bin: scene seed")
+        ->needs(simulate)
+        ->capture_default_str();
+    serve.add_option("--parts", o.sim.parts, "Simulated bin: parts dropped")
+        ->needs(simulate)
+        ->check(CLI::Range(0, 60))
+        ->capture_default_str();
+}
+
 }  // namespace
 
 Command addServeCommand(CLI::App& app) {
     auto opt = std::make_shared<ServeOptions>();
-    Command cmd;
-    cmd.parser = app.add_subcommand("serve", "Cell server for a robot or PLC (TCP line protocol)");
-    cmd.parser->add_option("--config", opt->config, "cell.yaml")->check(CLI::ExistingFile);
-    cmd.parser->add_option("--templates", opt->templates,
-                           "Template database folder (--simulate: default OUT/templates, "
-                           "authored from the simulator's parts if empty)");
-    cmd.parser->add_option("--plate", opt->plate, "Plate model (pickcell calibrate plate)")
-        ->check(CLI::ExistingFile);
-    cmd.parser->add_option(
-        "--camera", opt->camera,
-        "Camera address (default acquisition.address; with --simulate the loopback "
-        "address the simulated camera serves on)");
-    cmd.parser->add_option("--out", opt->out, "Output folder: cycles.sqlite, cycle-NNNN/")
-        ->capture_default_str();
-    cmd.parser->add_option("--listen", opt->listen,
-                           "Listen address (default robot.listen_address)");
-    cmd.parser->add_option("--port", opt->port, "TCP port, 0 = any free (default robot.port)")
-        ->check(CLI::Range(0, 65535));
-    cmd.parser->add_flag("--record", opt->record, "Save every cycle's scan as a recording");
-    auto* simulate = cmd.parser->add_flag(
-        "--simulate", opt->simulate,
-        "Serve a simulated bin as the camera; PICKED removes the part from it");
-    cmd.parser->add_option("--seed", opt->sim.seed, "Simulated bin: scene seed")
-        ->needs(simulate)
-        ->capture_default_str();
-    cmd.parser->add_option("--parts", opt->sim.parts, "Simulated bin: parts dropped")
-        ->needs(simulate)
-        ->check(CLI::Range(0, 60))
-        ->capture_default_str();
-    cmd.run = [opt] {
-        ServeOptions o = *opt;
-        if (o.simulate) o.sim.address = o.camera.empty() ? o.sim.address : o.camera;
-        return runServe(o);
-    };
-    return cmd;
+    CLI::App* serve =
+        app.add_subcommand("serve", "Cell server for a robot or PLC (TCP line protocol)");
+    addServeOptions(*serve, *opt);
+    return {serve, [opt] {
+                ServeOptions o = *opt;
+                // With --simulate, --camera is where the simulated camera serves.
+                if (o.simulate && !o.camera.empty()) o.sim.address = o.camera;
+                return runServe(o);
+            }};
 }
 
 }  // namespace pickcell
