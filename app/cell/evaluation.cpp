@@ -42,43 +42,32 @@ double ratio(int num, int den) { return den > 0 ? static_cast<double>(num) / den
 
 }  // namespace
 
-std::vector<PickCheck> checkPicks(const CycleOutcome& outcome, const sim::GroundTruth& truth,
-                                  const EvaluationParams& params) {
-    std::vector<PickCheck> checks;
+std::vector<JudgedPick> judgePicks(const CycleOutcome& outcome, const sim::GroundTruth& truth,
+                                   const EvaluationParams& params) {
+    std::vector<JudgedPick> judged;
     for (std::size_t i = 0; i < outcome.matching.picks.size(); ++i) {
         const Pick& pick = outcome.matching.picks[i];
-        PickCheck c;
-        c.pick_id = i < outcome.report.picks.size() ? outcome.report.picks[i].id : 0;
-        c.picked_as = pick.part;
-        const CellIndices& cells =
-            outcome.segmentation.clusters[static_cast<std::size_t>(outcome.selected[pick.cluster])]
-                .cells;
-        const int part = majorityPart(truth, cells);
-        if (part < 0) {
-            c.false_reason = "no part";
-        } else {
-            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(part)];
-            c.truth = gt.name;
-            c.pickable = gt.pickable;
-            for (int n : gt.occluded_by_cells) c.covered_cells += n;
-            if (gt.name != pick.part) {
-                c.false_reason = "wrong part";
-            } else {
-                const PoseError e =
-                    poseError(outcome.T_world_model[i], gt.T_world_part, gt.symmetries);
-                c.has_error = true;
-                c.error_mm = e.translation_mm;
-                c.error_deg = e.rotation_deg;
-                if (!gt.pickable)
-                    c.false_reason = "covered part";
-                else if (e.translation_mm > params.max_pick_error_mm ||
-                         e.rotation_deg > params.max_pick_error_deg)
-                    c.false_reason = "pose error";
+        const std::size_t k = static_cast<std::size_t>(outcome.selected[pick.cluster]);
+        const PickCheck check = checkPick(truth, outcome.segmentation.clusters[k].cells, pick.part,
+                                          outcome.T_world_model[i], params.tolerance);
+        JudgedPick j;
+        j.pick_id = i < outcome.report.picks.size() ? outcome.report.picks[i].id : 0;
+        j.picked_as = pick.part;
+        j.false_reason = check.reason;
+        if (check.part >= 0) {
+            const sim::PartTruth& gt = truth.parts[static_cast<std::size_t>(check.part)];
+            j.truth = gt.name;
+            j.pickable = gt.pickable;
+            for (int n : gt.occluded_by_cells) j.covered_cells += n;
+            j.has_error = gt.name == pick.part;
+            if (j.has_error) {
+                j.error_mm = check.error.translation_mm;
+                j.error_deg = check.error.rotation_deg;
             }
         }
-        checks.push_back(c);
+        judged.push_back(j);
     }
-    return checks;
+    return judged;
 }
 
 SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth,
@@ -138,7 +127,7 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
             ++s.misidentified;
     }
 
-    for (const PickCheck& c : checkPicks(outcome, truth, params)) {
+    for (const JudgedPick& c : judgePicks(outcome, truth, params)) {
         ++s.picks;
         if (c.has_error) {
             s.pose_error_mm.push_back(c.error_mm);
@@ -185,7 +174,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
         err_deg.insert(err_deg.end(), s.pose_error_deg.begin(), s.pose_error_deg.end());
         cycle.push_back(s.cycle_ms);
         for (const auto& [stage, ms] : s.stage_ms) stages[stage].push_back(ms);
-        for (const PickCheck& f : s.false_picks) {
+        for (const JudgedPick& f : s.false_picks) {
             false_list.push_back({{"seed", s.seed},
                                   {"pick", f.pick_id},
                                   {"picked_as", f.picked_as},

@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "app/cell/pick_cycle.h"
+#include "app/cell/truth_check.h"
 #include "sim/truth.h"
 
 namespace pickcell {
 
 struct EvaluationParams {
-    double max_pick_error_mm = 1.0;   // a pick further off than this is false
-    double max_pick_error_deg = 1.0;  // ... or turned more than this
+    PickTolerance tolerance;  // a pick further off or turned more than this is false
     // A part is "found" when one selected cluster holds most of it: at least
     // this share of the part's labelled cells that any cluster holds.
     double found_share = 0.8;
@@ -24,8 +24,8 @@ struct EvaluationParams {
     double merged_share = 0.1;
 };
 
-// One pick against the truth of the part its cluster mostly shows.
-struct PickCheck {
+// One pick of a cycle against the truth of the part its cluster mostly shows.
+struct JudgedPick {
     int pick_id = 0;
     std::string picked_as;
     std::string truth = "(none)";  // "(none)" when most of the cluster is no part
@@ -33,12 +33,11 @@ struct PickCheck {
     int covered_cells = 0;         // of the true part under other parts (truth)
     bool has_error = false;        // the part is right, so a pose error is defined
     double error_mm = 0.0, error_deg = 0.0;
-    std::string
-        false_reason;  // empty for a good pick; no part / wrong part / covered part / pose error
+    std::string false_reason;  // empty for a good pick, else PickCheck::reason
 };
 
-std::vector<PickCheck> checkPicks(const CycleOutcome& outcome, const sim::GroundTruth& truth,
-                                  const EvaluationParams& params);
+std::vector<JudgedPick> judgePicks(const CycleOutcome& outcome, const sim::GroundTruth& truth,
+                                   const EvaluationParams& params);
 
 struct SceneScore {
     uint64_t seed = 0;
@@ -55,7 +54,7 @@ struct SceneScore {
     int misidentified = 0;      // ... matched as another part, or matched while no part
     int unassigned = 0;         // ... left without a match
     int picks = 0;
-    std::vector<PickCheck> false_picks;
+    std::vector<JudgedPick> false_picks;
     std::vector<double> pose_error_mm;   // per pick of a correctly identified cluster
     std::vector<double> pose_error_deg;  // (symmetry-aware)
     std::map<std::string, double> stage_ms;

@@ -13,7 +13,7 @@
 #include "app/cell/evaluation.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
-#include "app/cell/sim_cell.h"
+#include "app/cell/sim_bin.h"
 #include "app/commands/command.h"
 #include "core/error.h"
 #include "sim/physics.h"
@@ -77,11 +77,8 @@ Command addDemoCommand(CLI::App& app) {
         const double sim_ms = msSince(t);
 
         // 3. The scan, over GigE Vision: camera served on loopback, ProfileCamera client.
-        AcquisitionParams acq = config.acquisition;
-        acq.profile_rate_hz = 20000.0;
-        acq.exposure_us = 40.0;
         const SimulatedScan sim_scan =
-            scanSimulated(truth_scan.recording, sensor, acq, opt->address);
+            scanSimulated(truth_scan.recording, sensor, config.acquisition, opt->address);
         const ScanResult& scan = sim_scan.scan;
         if (!scan.ok()) throw Error("demo: scan failed: " + scan.message);
         const double acquire_ms = sim_scan.ms;
@@ -113,7 +110,7 @@ Command addDemoCommand(CLI::App& app) {
         std::printf("%3s %-12s %-12s %-9s %10s %10s\n", "id", "picked as", "truth", "pickable",
                     "err mm", "err deg");
         int wrong = 0;
-        for (const PickCheck& c : checkPicks(cycle, truth, EvaluationParams{})) {
+        for (const JudgedPick& c : judgePicks(cycle, truth, EvaluationParams{})) {
             wrong += c.false_reason.empty() ? 0 : 1;
             if (!c.has_error) {
                 std::printf("%3d %-12s %-12s %-9s %10s %10s  <- false pick (%s)\n", c.pick_id,

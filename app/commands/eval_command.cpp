@@ -13,7 +13,7 @@
 #include "app/cell/evaluation.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
-#include "app/cell/sim_cell.h"
+#include "app/cell/sim_bin.h"
 #include "app/commands/command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -143,7 +143,7 @@ Command addEvalCommand(CLI::App& app) {
                 score.cycle_ms,
                 cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
             std::fflush(stdout);
-            for (const PickCheck& c : checkPicks(cycle, rendered.truth, EvaluationParams{})) {
+            for (const JudgedPick& c : judgePicks(cycle, rendered.truth, EvaluationParams{})) {
                 spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
                               c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm,
                               c.error_deg, c.false_reason);
