@@ -20,8 +20,9 @@ target_link_libraries(pickcell PRIVATE pickcell_server)
 
 # The pick cycle shared by cycle, serve, replay, demo and eval.
 add_library(pickcell_cell cell/pick_cycle.cpp cell/overlay.cpp cell/part_templates.cpp
-    cell/truth_check.cpp)
+    cell/truth_check.cpp cell/cell_calibration.cpp cell/template_check.cpp)
 target_link_libraries(pickcell_cell PUBLIC pickcell_config pickcell_server pickcell_matching
+    pickcell_calibration
     pickcell_segmentation pickcell_templates pickcell_sim pickcell_core
     PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(pickcell PRIVATE pickcell_cell)

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -174,7 +175,12 @@ CellConfig loadCellConfig(const std::string& path) {
     if (!in) throw ConfigError(path + ": cannot open the configuration file");
     std::stringstream text;
     text << in.rdbuf();
-    return parseCellConfig(text.str(), path);
+    CellConfig config = parseCellConfig(text.str(), path);
+    const std::filesystem::path calibration(config.calibration.file);
+    if (!calibration.empty() && calibration.is_relative())
+        config.calibration.file =
+            (std::filesystem::path(path).parent_path() / calibration).string();
+    return config;
 }
 
 std::string defaultCellConfigYaml() {

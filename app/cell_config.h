@@ -20,6 +20,7 @@ struct CellConfig {
     ConvexityParams convexity;
     MatchingParams matching;
     RobotParams robot;
+    CalibrationParams calibration;
     OutputParams outputs;
 
     // Calls f(section name, params) for every section, in file order.
@@ -34,6 +35,7 @@ struct CellConfig {
         f("convexity", convexity);
         f("matching", matching);
         f("robot", robot);
+        f("calibration", calibration);
         f("outputs", outputs);
     }
 };
@@ -42,6 +44,7 @@ struct CellConfig {
 // allowed range on an unknown section or key, a wrong type or an out-of-range
 // value. `source` names the file in messages.
 CellConfig parseCellConfig(const std::string& yaml_text, const std::string& source);
+// Also resolves a relative calibration.file against the folder of path.
 CellConfig loadCellConfig(const std::string& path);
 
 // The complete default file, every key commented with its meaning and range.

@@ -26,6 +26,21 @@ struct RobotParams {
     }
 };
 
+// `calibration`: the cell's calibration.yaml (docs/formats.md), written by
+// `pickcell calibrate sensor|robot`. Its sensor correction is applied to every
+// scan and its T_robot_world to every pose; a relative path is relative to the
+// folder of cell.yaml.
+struct CalibrationParams {
+    std::string file;  // empty = nominal Scan3d sensor, robot.T_robot_world
+
+    template <class V>
+    void visit(V& v) {
+        v.text("file", file,
+               "calibration.yaml of pickcell calibrate sensor|robot (relative to cell.yaml); "
+               "empty = none");
+    }
+};
+
 // `outputs`: what a cycle writes.
 struct OutputParams {
     std::string dir = "pickcell-out";  // result folder of `cycle` (overridden by --out)

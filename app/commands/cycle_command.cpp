@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "acquisition/profile_camera.h"
+#include "app/cell/cell_calibration.h"
 #include "app/cell/pick_cycle.h"
 #include "app/commands/command.h"
 #include "app/server/cycle_history.h"
@@ -38,7 +39,10 @@ Command addCycleCommand(CLI::App& app) {
     cmd.run = [opt]() -> int {
         const CellConfig config = opt->config.empty() ? CellConfig{} : loadCellConfig(opt->config);
         const TemplateDatabase db = TemplateDatabase::open(opt->templates);
-        const CellModels models = modelsFrom(db, loadPlateModel(opt->plate));
+        CellModels models = modelsFrom(db, loadPlateModel(opt->plate));
+        const CellCalibration calibration = cellCalibration(config);
+        models.T_robot_world = calibration.T_robot_world;
+        models.calibration = calibration.description;
         const std::string out = opt->out.empty() ? config.outputs.dir : opt->out;
 
         RangeMap map;
@@ -62,6 +66,7 @@ Command addCycleCommand(CLI::App& app) {
             map = toRangeMap(scan.recording);
             source = "gige://" + acq.address + " " + cam.identity().serial;
         }
+        map = calibratedMap(map, calibration);
         CycleOutcome cycle = runPickCycle(map, models, config, source);
         if (acquire_ms > 0) cycle.report.stage_ms["acquire"] = acquire_ms;
         std::filesystem::create_directories(out);

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/cell/cell_calibration.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
+#include "app/cell/template_check.h"
 #include "app/commands/command.h"
 #include "core/cloud_io.h"
 #include "core/error.h"
@@ -19,12 +21,14 @@ struct TemplateOptions {
     int cluster = -1, id = 0;
     std::vector<std::string> grasps;
     uint64_t seed = 1;
+    double error_margin_mm = TemplateCheckParams{}.error_margin_mm;
 };
 
 // The cluster of a teaching recording: the given one, or the only selected one.
 int addFromRecording(const TemplateOptions& o) {
     const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
-    const RangeMap map = loadRangeMap(o.from);
+    // Taught in the calibrated frame the cycle will see.
+    const RangeMap map = calibratedMap(loadRangeMap(o.from), cellCalibration(config));
     const SegmentationResult seg =
         segment(map, loadPlateModel(o.plate), segmentationParams(config));
     if (!seg.ok) throw Error("template add: segmentation failed: " + seg.message);
@@ -123,6 +127,43 @@ int show(const TemplateOptions& o) {
     return kExitFailure;
 }
 
+// Every template against every other (app/cell/template_check.h); exit 1 when
+// a pair of different parts could be confused or a template misses itself.
+int check(const TemplateOptions& o) {
+    const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
+    const TemplateDatabase db = TemplateDatabase::open(o.db);
+    TemplateCheckParams params;
+    params.error_margin_mm = o.error_margin_mm;
+    const TemplateCheckResult r = checkTemplates(db.templates(), config.matching, params);
+    if (!r.ok) {
+        spdlog::error("template check: {}", r.message);
+        return kExitFailure;
+    }
+    const auto name = [&](int k) {
+        const Template& t = db.entries()[static_cast<std::size_t>(k)].tmpl;
+        return t.part + "#" + std::to_string(t.id);
+    };
+    std::printf("%-24s %-24s %8s %8s  %s\n", "scene", "aligned", "OF %", "EF mm", "verdict");
+    for (const TemplatePairCheck& c : r.self) {
+        const bool weak = !(c.overlap_percent >= params.self_min_overlap_percent &&
+                            c.error_mm <= params.self_max_error_mm);
+        std::printf("%-24s %-24s %8.1f %8.3f  %s\n", name(c.scene).c_str(), "(itself)",
+                    c.overlap_percent, c.error_mm, weak ? "WEAK: does not match itself" : "ok");
+    }
+    for (const TemplatePairCheck& c : r.pairs) {
+        if (!c.candidate) continue;  // far apart: not worth a line
+        std::printf("%-24s %-24s %8.1f %8.3f  %s\n", name(c.scene).c_str(), name(c.aligned).c_str(),
+                    c.overlap_percent, c.error_mm,
+                    c.ambiguous ? "AMBIGUOUS" : "candidate, same part or clearly worse");
+    }
+    std::cout << r.message << "\n";
+    if (r.ambiguous_pairs > 0 || r.weak_templates > 0) {
+        spdlog::error("template check: {}: the cell could confuse these parts", r.message);
+        return kExitFailure;
+    }
+    return kExitOk;
+}
+
 }  // namespace
 
 Command addTemplateCommand(CLI::App& app) {
@@ -167,6 +208,15 @@ Command addTemplateCommand(CLI::App& app) {
     CLI::App* show_cmd = cmd.parser->add_subcommand("show", "Show one template");
     db_option(show_cmd);
     show_cmd->add_option("--id", o->id, "Template id")->required();
+    CLI::App* check_cmd = cmd.parser->add_subcommand(
+        "check", "Align every template to every other; flag pairs of parts that would be confused");
+    db_option(check_cmd);
+    check_cmd->add_option("--config", o->config, "cell.yaml (matching section)")
+        ->check(CLI::ExistingFile);
+    check_cmd
+        ->add_option("--error-margin", o->error_margin_mm,
+                     "Another part's EF within this of the template's own is ambiguous, mm")
+        ->capture_default_str();
     CLI::App* remove = cmd.parser->add_subcommand("remove", "Remove one template");
     db_option(remove);
     remove->add_option("--id", o->id, "Template id")->required();
@@ -176,6 +226,7 @@ Command addTemplateCommand(CLI::App& app) {
         if (mesh->parsed()) return addFromMesh(*o);
         if (list_cmd->parsed()) return list(*o);
         if (show_cmd->parsed()) return show(*o);
+        if (check_cmd->parsed()) return check(*o);
         if (remove->parsed()) {
             TemplateDatabase db = TemplateDatabase::open(o->db);
             db.remove(o->id);
