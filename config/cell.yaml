@@ -163,6 +163,10 @@ robot:
   # world -> robot base, row-major 4x4, mm (16 numbers)
   T_robot_world: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
 
+calibration:
+  # calibration.yaml of pickcell calibrate sensor|robot (relative to cell.yaml); empty = none
+  file: ""
+
 outputs:
   # result folder of a cycle (--out overrides it)
   dir: "pickcell-out"

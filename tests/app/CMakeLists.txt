@@ -13,3 +13,7 @@ add_dependencies(demo_test pickcell)
 pickcell_add_test(sim_serve_test.cpp pickcell_core)
 target_sources(sim_serve_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/netns_main.cpp)
 add_dependencies(sim_serve_test pickcell)
+# calibrate sensor|robot and a cycle through calibration.yaml, as processes.
+pickcell_add_test(calibrate_cli_test.cpp pickcell_calibration)
+target_link_libraries(calibrate_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(calibrate_cli_test pickcell)
