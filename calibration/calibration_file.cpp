@@ -1,13 +1,12 @@
 #include "calibration/calibration_file.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <set>
 #include <sstream>
 
+#include "calibration/yaml_file.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -183,15 +182,7 @@ void saveCalibrationFile(const CalibrationFile& file, const std::string& path) {
 }
 
 CalibrationFile loadCalibrationFile(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::BadFile&) {
-        throw FileError(path, "cannot open the calibration file");
-    } catch (const YAML::Exception& e) {
-        throw FileError(path, std::string("calibration file is not valid YAML: ") + e.what());
-    }
-    if (!root.IsMap()) throw FileError(path, "calibration: expected a YAML mapping");
+    const YAML::Node root = loadYamlMapping(path, "calibration file");
     for (const auto& kv : root) {
         const std::string key = kv.first.as<std::string>();
         if (key != "format" && key != "sensor" && key != "robot")

@@ -44,27 +44,11 @@ double spreadOffLine(const Eigen::Matrix3Xd& p) {
 
 }  // namespace
 
-bool RobotCalibrationParams::isValid(std::string* error) const {
-    std::string e;
-    if (min_pairs < 3)
-        e = "min_pairs must be >= 3";
-    else if (!(min_separation_mm > 0.0))
-        e = "min_separation_mm must be > 0";
-    else if (!(min_spread_mm > 0.0))
-        e = "min_spread_mm must be > 0";
-    else if (!(max_residual_mm > 0.0))
-        e = "max_residual_mm must be > 0";
-    else if (!(huber_mm >= 0.0))
-        e = "huber_mm must be >= 0";
-    if (error) *error = e;
-    return e.empty();
-}
-
 RobotCalibrationResult fitRobotCalibration(const std::vector<PointPair>& pairs,
                                            const RobotCalibrationParams& params) {
     RobotCalibrationResult out;
     std::string why;
-    if (!params.isValid(&why)) {
+    if (!isValid(params, &why)) {
         out.message = "invalid parameters: " + why;
         return out;
     }

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "core/params.h"
+
 namespace pickcell {
 
 struct PointPair {
@@ -29,7 +31,17 @@ struct RobotCalibrationParams {
     double max_residual_mm = 2.0;    // a pair off by more than this refuses the fit
     double huber_mm = 0.0;           // Ceres refinement loss scale; 0 = plain least squares
 
-    bool isValid(std::string* error = nullptr) const;
+    template <class V>
+    void visit(V& v) {
+        v.number("min_pairs", min_pairs, "point pairs a fit needs", 3, 100000, "pairs");
+        v.number("min_separation_mm", min_separation_mm, "closest two marks may be", 1e-6, 1e4,
+                 "mm");
+        v.number("min_spread_mm", min_spread_mm, "RMS distance of the marks from their line", 1e-6,
+                 1e4, "mm");
+        v.number("max_residual_mm", max_residual_mm, "largest residual of an accepted fit", 1e-6,
+                 1e4, "mm");
+        v.number("huber_mm", huber_mm, "robust loss scale, 0 = off", 0.0, 1e4, "mm");
+    }
 };
 
 struct RobotCalibrationResult {

@@ -1,12 +1,12 @@
 #include "calibration/sensor_calibration.h"
 
 #include <ceres/ceres.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "calibration/yaml_file.h"
 #include "core/error.h"
 
 namespace pickcell {
@@ -115,35 +115,11 @@ bool SensorCalibration::isIdentity() const {
                        [](double k) { return k == 0.0; });
 }
 
-bool SensorCalibrationParams::isValid(std::string* error) const {
-    std::string e;
-    if (min_steps < 1)
-        e = "min_steps must be >= 1";
-    else if (min_cells_per_level < 1)
-        e = "min_cells_per_level must be >= 1";
-    else if (!(huber_mm > 0.0))
-        e = "huber_mm must be > 0";
-    else if (!(gate_fraction > 0.0 && gate_fraction <= 0.5))
-        e = "gate_fraction must be in (0, 0.5]";
-    else if (max_rounds < 1)
-        e = "max_rounds must be >= 1";
-    else if (!(column_prior_mm > 0.0))
-        e = "column_prior_mm must be > 0";
-    else if (min_cells_per_column < 1)
-        e = "min_cells_per_column must be >= 1";
-    else if (!(max_rms_mm > 0.0))
-        e = "max_rms_mm must be > 0";
-    else if (max_cells < 100)
-        e = "max_cells must be >= 100";
-    if (error) *error = e;
-    return e.empty();
-}
-
 SensorCalibrationResult fitSensorCalibration(const RangeMap& scan, const StepGauge& gauge,
                                              const SensorCalibrationParams& params) {
     SensorCalibrationResult out;
     std::string why;
-    if (!params.isValid(&why)) {
+    if (!isValid(params, &why)) {
         out.message = "invalid parameters: " + why;
         return out;
     }
@@ -321,15 +297,7 @@ CalibratedMap calibrateMap(const RangeMap& map, const SensorCalibration& cal) {
 }
 
 StepGauge loadStepGauge(const std::string& path) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(path);
-    } catch (const YAML::BadFile&) {
-        throw FileError(path, "cannot open the gauge file");
-    } catch (const YAML::Exception& e) {
-        throw FileError(path, std::string("gauge file is not valid YAML: ") + e.what());
-    }
-    if (!root.IsMap()) throw FileError(path, "gauge: expected a YAML mapping");
+    const YAML::Node root = loadYamlMapping(path, "gauge file");
     for (const auto& kv : root) {
         const std::string key = kv.first.as<std::string>();
         if (key != "format" && key != "steps")

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "core/params.h"
 #include "core/range_map.h"
 
 namespace pickcell {
@@ -67,7 +68,22 @@ struct SensorCalibrationParams {
     double max_rms_mm = 0.5;        // a fit worse than this is refused
     int max_cells = 100000;         // cells of the fit (every n-th row), for speed
 
-    bool isValid(std::string* error = nullptr) const;
+    template <class V>
+    void visit(V& v) {
+        v.number("min_steps", min_steps, "steps of distinct heights the gauge needs", 1, 100, "");
+        v.number("min_cells_per_level", min_cells_per_level, "cells a gauge level needs", 1,
+                 100000000, "cells");
+        v.number("huber_mm", huber_mm, "Huber loss scale", 1e-4, 100.0, "mm");
+        v.number("gate_fraction", gate_fraction, "assignment gate, share of the smallest gap", 0.01,
+                 0.5, "");
+        v.number("max_rounds", max_rounds, "assignment / fit alternations", 1, 100, "");
+        v.flag("column_table", column_table, "estimate the per-column table");
+        v.number("min_cells_per_column", min_cells_per_column, "cells a table column needs", 1,
+                 1000000, "cells");
+        v.number("column_prior_mm", column_prior_mm, "prior sigma of the table", 1e-3, 1e3, "mm");
+        v.number("max_rms_mm", max_rms_mm, "largest RMS of an accepted fit", 1e-4, 100.0, "mm");
+        v.number("max_cells", max_cells, "cells of the fit", 100, 100000000, "cells");
+    }
 };
 
 struct SensorCalibrationResult {
