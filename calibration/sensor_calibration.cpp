@@ -108,13 +108,6 @@ CellIndices interiorCells(const RangeMap& scan, double gate) {
 
 }  // namespace
 
-bool SensorCalibration::isIdentity() const {
-    if (range_scale != 1.0 || range_offset_mm != 0.0 || tilt_x_rad != 0.0 || tilt_y_rad != 0.0)
-        return false;
-    return std::all_of(column_correction_mm.begin(), column_correction_mm.end(),
-                       [](double k) { return k == 0.0; });
-}
-
 SensorCalibrationResult fitSensorCalibration(const RangeMap& scan, const StepGauge& gauge,
                                              const SensorCalibrationParams& params) {
     SensorCalibrationResult out;
@@ -141,7 +134,10 @@ SensorCalibrationResult fitSensorCalibration(const RangeMap& scan, const StepGau
     const double gate = params.gate_fraction * min_gap;
     const CellIndices interior = interiorCells(scan, gate);
     if (interior.empty()) {
-        out.message = "the gauge scan has no valid cells (all NaN)";
+        const bool any = std::any_of(scan.cells().begin(), scan.cells().end(),
+                                     [](const Point3f& p) { return p.valid(); });
+        out.message = any ? "the gauge scan has no cell off the step edges (too noisy?)"
+                          : "the gauge scan has no valid cells (all NaN)";
         return out;
     }
     // The fit runs on every row_stride-th row: an even subsample that keeps

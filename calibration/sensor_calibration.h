@@ -51,8 +51,6 @@ struct SensorCalibration {
     double tilt_x_rad = 0.0;                   // a: about y, slope dz/dx = tan(a)
     double tilt_y_rad = 0.0;                   // b: about x, slope dz/dy = tan(b)
     std::vector<double> column_correction_mm;  // k[c], empty = none; else one per column
-
-    bool isIdentity() const;
 };
 
 struct SensorCalibrationParams {
