@@ -4,6 +4,26 @@
 #include <unordered_map>
 
 namespace pickcell {
+namespace {
+
+// A surface, not a speck: at least 3 of the 8 neighbours (a corner has 3) lie within 1 mm of
+// the cell. Stray outliers and lone mixed points over a part are no cover.
+bool onSurface(const RangeMap& scene, int row, int col) {
+    const float z = scene.at(row, col).z;
+    int near = 0;
+    for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+            const int r = row + dr, c = col + dc;
+            if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= scene.rows() || c >= scene.cols())
+                continue;
+            const Point3f& q = scene.at(r, c);
+            near += q.valid() && std::abs(q.z - z) <= 1.0f ? 1 : 0;
+        }
+    }
+    return near >= 3;
+}
+
+}  // namespace
 
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,
@@ -29,9 +49,10 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     for (const auto& [i, h] : top) {
         const Point3f& s = scene[i];
         if (!s.valid()) continue;
-        const int w = cluster.windowIndex(scene.rowOf(i), scene.colOf(i));
+        const int row = scene.rowOf(i), col = scene.colOf(i);
+        const int w = cluster.windowIndex(row, col);
         if (w >= 0 && cluster.valid(w)) continue;  // the part itself
-        if (up * s.z > h + margin_mm) ++out.covered_cells;
+        if (up * s.z > h + margin_mm && onSurface(scene, row, col)) ++out.covered_cells;
     }
     return out;
 }

@@ -7,7 +7,8 @@
 // Once the template is aligned, the question can be asked cell by cell: the
 // aligned template predicts the part's top surface in every cell of its
 // footprint; a scene cell there that is not the cluster's own and lies more than
-// a margin nearer the sensor than the prediction is something on top of the part.
+// a margin nearer the sensor than the prediction is something on top of the part
+// (if it is a surface, not a speck: 3 or more neighbours at its height).
 #include <Eigen/Geometry>
 #include <vector>
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "app/cell/cell_calibration.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -90,7 +91,8 @@ CycleReport CellSession::runCycle() {
         return report;
     }
     // A camera's map is built block by block; a simulated bin's comes from its recording.
-    const RangeMap map = scan.map.empty() ? toRangeMap(scan.recording) : std::move(scan.map);
+    const RangeMap map = calibratedMap(
+        scan.map.empty() ? toRangeMap(scan.recording) : std::move(scan.map), models_.sensor);
     CycleOutcome cycle = runPickCycle(map, models_, config_, scan.source);
     cycle.report.stage_ms["acquire"] = scan.ms;
     appendCycle(history_, cycle.report);

@@ -4,11 +4,13 @@
 // robot frame. Acquisition happens before (camera or replay); this is the
 // stateless part, shared by `cycle`, `serve`, `replay`, `demo` and `eval`.
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/cell_config.h"
 #include "app/server/cycle_report.h"
+#include "calibration/sensor_calibration.h"
 #include "matching/match.h"
 #include "segmentation/segment.h"
 #include "templates/template_db.h"
@@ -24,6 +26,9 @@ struct CellModels {
     std::vector<Eigen::Isometry3d> T_template_model;
     Eigen::Isometry3d T_robot_world = Eigen::Isometry3d::Identity();
     std::string calibration = "uncalibrated (T_robot_world = identity)";
+    // The sensor correction every scan gets before segmentation (calibratedMap);
+    // nullopt: the camera's nominal Scan3d calibration.
+    std::optional<SensorCalibration> sensor;
 };
 
 struct CycleOutcome {

@@ -1,5 +1,6 @@
 #include "app/commands/cell_files.h"
 
+#include "app/cell/cell_calibration.h"
 #include "segmentation/plate.h"
 #include "templates/template_db.h"
 
@@ -19,8 +20,11 @@ CellConfig loadConfigOrDefaults(const std::string& path) {
     return path.empty() ? CellConfig{} : loadCellConfig(path);
 }
 
-CellModels loadCellModels(const CellFiles& files) {
-    return modelsFrom(TemplateDatabase::open(files.templates), loadPlateModel(files.plate));
+CellModels loadCellModels(const CellFiles& files, const CellConfig& config) {
+    CellModels models =
+        modelsFrom(TemplateDatabase::open(files.templates), loadPlateModel(files.plate));
+    addCalibration(models, config);
+    return models;
 }
 
 }  // namespace pickcell

@@ -21,7 +21,8 @@ void addCellFileOptions(CLI::App& command, CellFiles& files);
 // cell.yaml, or the defaults when `path` is empty. Throws ConfigError.
 CellConfig loadConfigOrDefaults(const std::string& path);
 
-// The templates and plate model. Throws FileError naming the file.
-CellModels loadCellModels(const CellFiles& files);
+// The templates, the plate model and the calibration that `config` references
+// (cellCalibration). Throws FileError naming the file, ConfigError.
+CellModels loadCellModels(const CellFiles& files, const CellConfig& config);
 
 }  // namespace pickcell

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "acquisition/profile_camera.h"
+#include "app/cell/cell_calibration.h"
 #include "app/cell/cell_session.h"
 #include "app/cell/pick_cycle.h"
 #include "app/commands/cell_files.h"
@@ -33,7 +34,7 @@ Command addCycleCommand(CLI::App& app) {
     cmd.parser->add_option("--out", opt->out, "Result folder (default outputs.dir)");
     cmd.run = [opt]() -> int {
         const CellConfig config = loadConfigOrDefaults(opt->files.config);
-        const CellModels models = loadCellModels(opt->files);
+        const CellModels models = loadCellModels(opt->files, config);
         const std::string out = opt->out.empty() ? config.outputs.dir : opt->out;
 
         RangeMap map;
@@ -52,6 +53,7 @@ Command addCycleCommand(CLI::App& app) {
             map = std::move(scan.map);
             source = scan.source;
         }
+        map = calibratedMap(map, models.sensor);
         CycleOutcome cycle = runPickCycle(map, models, config, source);
         if (acquire_ms > 0) cycle.report.stage_ms["acquire"] = acquire_ms;
         std::filesystem::create_directories(out);

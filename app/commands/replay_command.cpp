@@ -12,6 +12,7 @@
 #include <iostream>
 #include <set>
 
+#include "app/cell/cell_calibration.h"
 #include "app/cell/pick_cycle.h"
 #include "app/commands/cell_files.h"
 #include "app/commands/command.h"
@@ -87,7 +88,7 @@ ReplayRow replayOne(const std::string& input, const std::string& dir, const Cell
         if (!isRecording(input) && !isScanFile(input)) {
             throw FileError(input, "not a recording folder, organised .pcd or SICK .json");
         }
-        map = loadRangeMap(input, unit_to_mm);
+        map = calibratedMap(loadRangeMap(input, unit_to_mm), models.sensor);
     } catch (const Error& e) {
         row.message = e.what();
         return row;
@@ -173,7 +174,7 @@ Command addReplayCommand(CLI::App& app) {
         ->check(CLI::IsMember({"mm", "m"}));
     cmd.run = [opt]() -> int {
         const CellConfig config = loadConfigOrDefaults(opt->files.config);
-        const CellModels models = loadCellModels(opt->files);
+        const CellModels models = loadCellModels(opt->files, config);
         const double unit_to_mm = opt->unit == "m" ? 1000.0 : 1.0;
 
         std::vector<std::string> inputs;

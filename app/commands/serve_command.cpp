@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/cell/cell_calibration.h"
 #include "app/cell/cell_session.h"
 #include "app/cell/part_templates.h"
 #include "app/cell/sim_bin.h"
@@ -93,9 +94,9 @@ int runServe(const ServeOptions& o) {
         o.simulate ? simulatorTemplates(templates_dir, bin->library(), bin->sensor(), plate,
                                         segmentationParams(config), o.sim.seed)
                    : TemplateDatabase::open(templates_dir);
-    // Poses in the robot frame as `cycle` gives them (the robot calibration is
-    // wired into modelsFrom by the calibration issue, for every command at once).
+    // Scans corrected and poses in the robot frame as `cycle` gives them.
     CellModels models = modelsFrom(db, plate);
+    addCalibration(models, config);
 
     ProfileCamera camera(acq);
     CellSession::AcquireFn acquire = [&camera, &bin] {

@@ -29,3 +29,5 @@ pickcell_add_cli_test(serve_sim_bin_test.cpp pickcell_cell NETNS)
 pickcell_add_cli_test(serve_camera_loss_test.cpp pickcell_core NETNS)
 # `pickcell replay`: byte-identical runs, a corrupt input in the batch.
 pickcell_add_cli_test(replay_test.cpp pickcell_core)
+# calibrate sensor|robot and a cycle through calibration.yaml, as processes.
+pickcell_add_cli_test(calibrate_cli_test.cpp pickcell_calibration)

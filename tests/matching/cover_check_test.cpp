@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "matching/cluster_view.h"
 
 namespace pickcell {
@@ -69,6 +71,15 @@ TEST(CoverCheck, ANeighbourBesideOrBelowCoversNothing) {
     s.lay(20, 40, 41, 55, 20.0f);  // taller, but beside the part
     s.lay(5, 19, 20, 40, 2.0f);    // lower, beside
     EXPECT_EQ(s.check(s.part).covered_cells, 0);
+}
+
+TEST(CoverCheck, StraySpecksOverThePartAreNoCover) {
+    SquareScene s;
+    s.lay(25, 26, 25, 26, 30.0f);  // two outliers, far apart
+    s.lay(35, 36, 30, 31, 30.0f);
+    CellIndices cluster = visiblePart(s, 25, 26, 25, 26);
+    cluster.erase(std::find(cluster.begin(), cluster.end(), s.map.index(35, 30)));
+    EXPECT_EQ(s.check(cluster).covered_cells, 0);
 }
 
 TEST(CoverCheck, SurfacesWithinTheMarginAreNotCovers) {
