@@ -12,7 +12,6 @@ enum ExitCode : int {
     kExitOk = 0,
     kExitFailure = 1,   // the command ran and failed (I/O, camera, no result)
     kExitUsage = 2,     // bad command line or configuration
-    kExitNotBuilt = 3,  // the subcommand exists but is not built yet
 };
 
 struct Command {
@@ -32,7 +31,5 @@ Command addTemplateCommand(CLI::App& app);
 Command addEvalCommand(CLI::App& app);
 Command addServeCommand(CLI::App& app);
 Command addReplayCommand(CLI::App& app);
-// A subcommand that a later module provides; running it says so and exits 3.
-Command addPendingCommand(CLI::App& app, const std::string& name, const std::string& what);
 
 }  // namespace pickcell
