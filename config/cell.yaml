@@ -112,6 +112,8 @@ convexity:
 matching:
   # OF a template needs to be a candidate ([0, 100] %)
   min_overlap_percent: 70
+  # scene surfaces this close to the aligned template count as the cluster's (0 = off) ([0, 10] mm)
+  join_tolerance_mm: 0.29999999999999999
   # EF above this never gives a pick ([0, 100] mm)
   max_error_mm: 1
   # worker threads, 0 = all cores ([0, 256])

@@ -90,6 +90,8 @@ Eigen::Vector3f planeNormal(const ClusterView& v, int r, int c, int s) {
 ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
                             const MatchingParams& params) {
     ClusterView v;
+    v.scene = &scene;
+    v.join_tolerance_mm = params.join_tolerance_mm;
     const CellBox box = boundingBox(scene, cells);
     if (cells.size() < 16 || box.empty()) return v;
     v.projection = fitProjection(scene, cells);

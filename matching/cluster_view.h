@@ -43,6 +43,11 @@ struct ClusterView {
     std::size_t count = 0;       // cluster cells
     double top_z = 0.0;          // highest z of the cluster, mm
     double footprint_mm2 = 0.0;  // area of its cells (height maps; 0 for a camera cloud)
+    // The whole scene, for disparity cells the cluster lacks but a neighbouring
+    // surface of the scene supplies within join_tolerance_mm of the template
+    // (disparity.h); null or 0 = the cluster alone.
+    const RangeMap* scene = nullptr;
+    double join_tolerance_mm = 0.0;
 
     bool valid(int i) const { return !std::isnan(points[i].z()); }
     // Window index of the cell (row, col) in scene coordinates, -1 outside the window.

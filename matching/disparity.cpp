@@ -85,6 +85,9 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         }
     }
 
+    const RangeMap* scene = cluster.scene;
+    const float join_mm = static_cast<float>(cluster.join_tolerance_mm);
+    const bool joins = scene != nullptr && join_mm > 0.0f;
     dm.dz.assign(n, kNaN);
     dm.cells.assign(n, DisparityMap::Cell::kNeither);
     double ss = 0.0;
@@ -92,10 +95,24 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         for (int c = 0; c < dm.cols; ++c) {
             const std::size_t i = static_cast<std::size_t>(r) * dm.cols + c;
             const int w = cluster.windowIndex(dm.row0 + r, dm.col0 + c);
-            const bool has_c = w >= 0 && cluster.valid(w);
+            bool has_c = w >= 0 && cluster.valid(w);
             const bool has_t = !std::isnan(filled[i]);
+            float z_c = has_c ? cluster.points[w].z() : kNaN;
+            if (!has_c && has_t && joins) {
+                // The rest of a part that segmentation split at a wall (a step
+                // higher than d_ThE): a scene surface where the template
+                // predicts one, at its height, is the part, not missing.
+                const int sr = dm.row0 + r, sc = dm.col0 + c;
+                if (sr >= 0 && sc >= 0 && sr < scene->rows() && sc < scene->cols()) {
+                    const Point3f& q = scene->at(sr, sc);
+                    if (q.valid() && std::abs(filled[i] - q.z) <= join_mm) {
+                        has_c = true;
+                        z_c = q.z;
+                    }
+                }
+            }
             if (has_c && has_t) {
-                dm.dz[i] = filled[i] - cluster.points[w].z();
+                dm.dz[i] = filled[i] - z_c;
                 dm.cells[i] = DisparityMap::Cell::kBoth;
                 ss += double(dm.dz[i]) * dm.dz[i];
                 ++dm.n_valid;

@@ -4,7 +4,10 @@
 //
 // DM is a W x H grid (the scene's cells) over the union footprint of the
 // aligned template and the cluster. Per cell: dz = z_template - z_cluster where
-// both have data; "Inf" where only one has; "NaN" where neither has.
+// both have data; "Inf" where only one has; "NaN" where neither has. Beyond
+// the paper: where the cluster has no cell but the scene has a surface within
+// ClusterView::join_tolerance_mm of the template, that surface counts as the
+// cluster's (a part that segmentation split at a step is still one part).
 //     OF = 100 * (1 - N_Inf / (W * H - N_NaN))   %                  (3)
 //     EF = sqrt( sum dz^2 / N_A )                mm, N_A = cells with dz   (4)
 #include <Eigen/Geometry>

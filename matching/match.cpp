@@ -15,6 +15,10 @@
 namespace pickcell {
 namespace {
 
+// Two picks of one part kind whose templates' centres are closer than this
+// are one part (fragments of it): no two real parts are that close.
+constexpr double kSamePartMm = 3.0;
+
 Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& s,
               const ClusterView& view) {
     Pick p;
@@ -134,7 +138,27 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             m.reason = "at the edge of the scan: the part may be cut";
             continue;
         }
-        out.picks.push_back(m.pick);
+        // Fragments of one part split by segmentation align to the same pose:
+        // one pick per part, from its largest fragment.
+        const Eigen::Vector3d centre = m.pick.T_world_part * prepared[t].centroid;
+        auto same = std::find_if(out.picks.begin(), out.picks.end(), [&](const Pick& q) {
+            return q.part == m.pick.part &&
+                   (q.T_world_part * prepared[q.template_index].centroid - centre).norm() <
+                       kSamePartMm;
+        });
+        if (same == out.picks.end()) {
+            out.picks.push_back(m.pick);
+            continue;
+        }
+        ClusterMatch& other = out.clusters[same->cluster];
+        if (views[c].count > views[same->cluster].count) {
+            other.same_part_as = c;
+            other.reason = "the same part as cluster " + std::to_string(c);
+            *same = m.pick;
+        } else {
+            m.same_part_as = same->cluster;
+            m.reason = "the same part as cluster " + std::to_string(same->cluster);
+        }
     }
     const bool by_height = params.pick_order == "highest";
     std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {

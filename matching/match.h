@@ -47,6 +47,7 @@ struct ClusterMatch {
     bool assigned = false;  // identified: a template won (method.md §4)
     bool covered = true;    // something lies over the identified part: no pick
     bool at_edge = true;    // the cluster touches the scan's edge (may be cut): no pick
+    int same_part_as = -1;  // another cluster of the same part carries its pick
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
     Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge

@@ -6,7 +6,10 @@ namespace pickcell {
 // `matching`: template-to-cluster identification, pose and ranking (method.md §4).
 struct MatchingParams {
     // --- selection (method.md §4: M = {OF >= threshold}, lowest EF wins) ---
-    double min_overlap_percent = 70.0;   // OF a template needs to be a candidate, %
+    double min_overlap_percent = 70.0;  // OF a template needs to be a candidate, %
+    // Scene surfaces outside the cluster within this of the aligned template
+    // count as the cluster's in the disparity map (disparity.h), mm; 0 = off.
+    double join_tolerance_mm = 0.3;
     double max_error_mm = 1.0;           // EF above this: not assigned, whatever the OF, mm
     int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
@@ -51,6 +54,10 @@ struct MatchingParams {
     void visit(V& v) {
         v.number("min_overlap_percent", min_overlap_percent,
                  "OF a template needs to be a candidate", 0.0, 100.0, "%");
+        v.number("join_tolerance_mm", join_tolerance_mm,
+                 "scene surfaces this close to the aligned template count as the cluster's "
+                 "(0 = off)",
+                 0.0, 10.0, "mm");
         v.number("max_error_mm", max_error_mm, "EF above this never gives a pick", 0.0, 100.0,
                  "mm");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");

@@ -143,6 +143,18 @@ Command addEvalCommand(CLI::App& app) {
                 score.cycle_ms,
                 cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
             std::fflush(stdout);
+            for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
+                const ClusterMatch& cm = cycle.matching.clusters[m];
+                const SegmentedCluster& sc =
+                    cycle.segmentation.clusters[static_cast<std::size_t>(cycle.selected[m])];
+                const int part = majorityPart(rendered.truth, sc.cells);
+                double best_of = 0.0;
+                for (const TemplateScore& ts : cm.scores)
+                    best_of = std::max(best_of, ts.overlap_percent);
+                spdlog::debug(
+                    "  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
+                    part < 0 ? "(none)" : rendered.truth.parts[part].name, cm.reason, best_of);
+            }
             for (const JudgedPick& c : judgePicks(cycle, rendered.truth, EvaluationParams{})) {
                 spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
                               c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm,

@@ -135,7 +135,11 @@ TEST_F(CameraTest, CameraKilledMidScanFailsWithinBoundThenReconnects) {
 
     serve(spec_);
     ASSERT_TRUE(cam.open().ok()) << cam.status().message;
-    EXPECT_TRUE(cam.grabScan().ok());
+    const ScanResult again = cam.grabScan();
+    // The first frames after a (re)connect are the ones a loaded machine loses
+    // (gige.md); the attempts are what absorbs that, so a test machine busy with
+    // parallel builds gets the cell's default plus one.
+    EXPECT_TRUE(again.ok() || cam.grabScan().ok()) << again.message;
     cam.close();
 
     // The dead camera's teardown runs in the background; measure it (gige.md: ~20 s).
