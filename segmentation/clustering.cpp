@@ -37,17 +37,31 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
     // Pass 2: the forward half of each window. A pair already in one set (by the
     // snapshot of pass 1, which only ever merges further) needs no distance test.
     // Pairs (a, b) with b before a are tested from b, whose window holds a.
-    // skip[b] is the first cell after b in its row with another label (or the row
-    // end), so a window row inside one surface costs one step, not its width.
+    // jump[b] skips what needs no test: from a member cell, to the next member cell
+    // of its row with another label, over the non-member cells between (the filter
+    // leaves many gaps inside one surface); from a non-member cell, to the next
+    // member cell. So a window row inside one surface costs one or two steps, not
+    // its width, gaps or not. Union-find roots are each component's smallest cell
+    // whatever the order of the unions, so the labels do not depend on it.
     std::vector<int32_t> label(map.size(), -1);
     for (CellIndex a : cells) label[a] = uf.find(a);
-    std::vector<int32_t> skip(map.size());
+    std::vector<int32_t> jump(map.size());
     for (int r = 0; r < rows; ++r) {
         const CellIndex base = r * cols;
-        skip[base + cols - 1] = base + cols;
-        for (int c = cols - 2; c >= 0; --c) {
+        CellIndex next_member = base + cols;  // first member cell after c (or row end)
+        CellIndex next_other = base + cols;   // first member after next_member's run
+        for (int c = cols - 1; c >= 0; --c) {
             const CellIndex b = base + c;
-            skip[b] = label[b] == label[b + 1] ? skip[b + 1] : b + 1;
+            if (label[b] < 0) {
+                jump[b] = next_member;
+                continue;
+            }
+            // next_member is b's successor among member cells: same label, same run.
+            if (next_member == base + cols || label[next_member] != label[b]) {
+                next_other = next_member;
+            }
+            jump[b] = next_other;
+            next_member = b;
         }
     }
     for (CellIndex a : cells) {
@@ -59,13 +73,16 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
         for (int r2 = r; r2 <= r1; ++r2) {
             const CellIndex base = r2 * cols;
             const CellIndex end = base + c1;
-            for (CellIndex b = base + (r2 == r ? c + 1 : c0); b <= end;) {
-                if (label[b] == la || label[b] < 0) {
-                    b = skip[b];
+            CellIndex b = base + (r2 == r ? c + 1 : c0);
+            if (b <= end && label[b] < 0) b = jump[b];
+            while (b <= end) {
+                if (label[b] == la) {
+                    b = jump[b];
                     continue;
                 }
-                if (close(a, b)) uf.unite(a, b);
+                if (clusterDistance2(map[a], map[b], params) < d2) uf.unite(a, b);
                 ++b;
+                if (b <= end && label[b] < 0) b = jump[b];
             }
         }
     }

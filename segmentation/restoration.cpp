@@ -87,7 +87,10 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
             ++out.unclaimed;
         }
     }
-    for (auto& cl : out.clusters) std::sort(cl.begin(), cl.end());
+    // Row-major object cells (what subtractPlate gives) fill each cluster in order.
+    if (!std::is_sorted(object_cells.begin(), object_cells.end())) {
+        for (auto& cl : out.clusters) std::sort(cl.begin(), cl.end());
+    }
     out.ok = true;
     out.message =
         std::to_string(out.regained) + " cells regained in " + std::to_string(out.steps) + " steps";

@@ -13,46 +13,60 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float sq(float v) { return v * v; }
 
-// Squared distances from q to the member cells of rows [r0, r1] x cols [c0, c1]
-// (the query included, at 0): those <= pack2 are packed into `packed`, and
-// those <= count2 (>= pack2) counted. Writes are unconditional and the counts
-// are sums of comparisons, so the loop has no data-dependent branch.
-struct Gathered {
-    std::size_t packed = 0;   // entries <= pack2
-    std::size_t counted = 0;  // entries <= count2
+// The set's coordinates as structure of arrays, NaN outside the set. A NaN
+// distance fails every `<=` test, as the +inf of a masked-out cell did, so the
+// distance loop needs no mask and the compiler vectorises it.
+struct SetCoords {
+    std::vector<float> x, y, z;
 };
-Gathered gather(const RangeMap& map, const std::vector<uint8_t>& member, int cols, const Point3f& q,
-                int r0, int r1, int c0, int c1, float pack2, float count2,
-                std::vector<float>* packed) {
-    Gathered g;
-    const int width = c1 - c0 + 1;
-    packed->resize(static_cast<std::size_t>(r1 - r0 + 1) * width);
-    float* out = packed->data();
-    for (int r = r0; r <= r1; ++r) {
-        const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
-        const Point3f* p = &map.cells()[at];
-        const uint8_t* m = &member[at];
-        for (int c = 0; c < width; ++c) {
-            const float dx = p[c].x - q.x, dy = p[c].y - q.y, dz = p[c].z - q.z;
-            const float d2 = m[c] ? dx * dx + dy * dy + dz * dz : kInf;
-            out[g.packed] = d2;
-            g.packed += d2 <= pack2;
-            g.counted += d2 <= count2;
-        }
+SetCoords setCoords(const RangeMap& map, const CellIndices& cells) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    SetCoords s;
+    s.x.assign(map.size(), nan);
+    s.y.assign(map.size(), nan);
+    s.z.assign(map.size(), nan);
+    for (CellIndex i : cells) {
+        const Point3f& p = map[i];
+        s.x[i] = p.x;
+        s.y[i] = p.y;
+        s.z[i] = p.z;
     }
-    packed->resize(g.packed);
-    return g;
+    return s;
 }
 
-// Sum of the square roots of the k smallest entries of *d (size >= k) and the
-// largest of them.
-void kNearestSum(std::vector<float>* d, std::size_t k, double* sum, float* kth) {
-    std::vector<float>& v = *d;
-    if (v.size() > k) std::nth_element(v.begin(), v.begin() + (k - 1), v.end());
+// Squared distances from q to the cells of rows [r0, r1] x cols [c0, c1] (the
+// query included, at 0; NaN outside the set) that are <= t2, row-major, to the
+// front of *packed (which only grows, so no call writes more than its entries);
+// returns their number. Writes are unconditional, so the loop has no
+// data-dependent branch; the float expression is the scalar one of the masked
+// gather it replaces, so the values and their order are bit-identical.
+std::size_t packWindow(const SetCoords& s, int cols, const Point3f& q, int r0, int r1, int c0,
+                       int c1, float t2, std::vector<float>* packed) {
+    const int width = c1 - c0 + 1;
+    const std::size_t n = static_cast<std::size_t>(r1 - r0 + 1) * width;
+    if (packed->size() < n) packed->resize(n);
+    float* out = packed->data();
+    std::size_t m = 0;
+    for (int r = r0; r <= r1; ++r) {
+        const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
+        const float *x = &s.x[at], *y = &s.y[at], *z = &s.z[at];
+        for (int c = 0; c < width; ++c) {
+            const float dx = x[c] - q.x, dy = y[c] - q.y, dz = z[c] - q.z;
+            const float d2 = dx * dx + dy * dy + dz * dz;
+            out[m] = d2;
+            m += d2 <= t2;
+        }
+    }
+    return m;
+}
+
+// Sum of the square roots of the k smallest of d[0, m) (m >= k) and the largest of them.
+void kNearestSum(float* d, std::size_t m, std::size_t k, double* sum, float* kth) {
+    if (m > k) std::nth_element(d, d + (k - 1), d + m);
     double s = 0.0;
-    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(v[i]);
+    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(d[i]);
     *sum = s;
-    *kth = v[k - 1];
+    *kth = d[k - 1];
 }
 
 }  // namespace
@@ -62,22 +76,32 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     NeighbourDistances out;
     const int rows = map.rows(), cols = map.cols();
     const std::size_t k = static_cast<std::size_t>(neighbours);
-    const std::vector<uint8_t> member = cellMask(map, cells);
-    const GridBounds bounds = gridBounds(map, member);
+    const GridBounds bounds = gridBounds(map, cellMask(map, cells));
+    const SetCoords coords = setCoords(map, cells);
     const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
     out.d_mean.resize(cells.size());
-    // Smallest radius whose squared outside bound reaches t2 (the axis size if none
-    // does). Squares throughout: sqrt(t2)^2 may round below t2, and the proof below
-    // compares squared distances.
-    auto radiusX = [&](int c, float x, float t2) {
-        int w = 1;
-        while (w < cols && sq(bounds.x.outside(c, x, w)) < t2) ++w;
+    // Smallest radius w >= 1 whose squared outside bound reaches t2 (the axis size
+    // if none does). Squares throughout: sqrt(t2)^2 may round below t2, and the
+    // proof below compares squared distances. The bound never decreases with w (the
+    // lines outside a wider window are a subset), so the search may start at the
+    // radius the previous cell needed and step down or up: same radius, fewer steps.
+    auto radius = [](const AxisBound& axis, int i, float v, float t2, int hint) {
+        const int n = axis.size();
+        auto reaches = [&](int w) { return sq(axis.outside(i, v, w)) >= t2; };
+        int w = std::min(std::max(hint, 1), n);
+        if (w < n && !reaches(w)) {
+            do ++w;
+            while (w < n && !reaches(w));
+        } else {
+            while (w > 1 && reaches(w - 1)) --w;
+        }
         return w;
     };
-    auto radiusY = [&](int r, float y, float t2) {
-        int w = 1;
-        while (w < rows && sq(bounds.y.outside(r, y, w)) < t2) ++w;
-        return w;
+    auto radiusX = [&](int c, float x, float t2, int hint) {
+        return radius(bounds.x, c, x, t2, hint);
+    };
+    auto radiusY = [&](int r, float y, float t2, int hint) {
+        return radius(bounds.y, r, y, t2, hint);
     };
     // The query is its own nearest point (distance 0), so the k nearest others are
     // the k + 1 nearest of the window minus one zero: same sum, no special case.
@@ -95,8 +119,7 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     // provably enough. With fewer points the binding axis doubles. Each cell starts
     // with the window its predecessor's t needed (neighbours agree).
     const std::size_t k1 = k + 1;
-    std::vector<float> near;
-    near.reserve(256);
+    std::vector<float> near(256);  // reused: no allocation per cell
     int wr = 1, wc = 1;
     float pivot2 = kInf;
     for (std::size_t n = 0; n < cells.size(); ++n) {
@@ -110,29 +133,27 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
             const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
             const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
             const float p2 = std::min(pivot2, reach2);
-            const Gathered g = gather(map, member, cols, q, r0, r1, c0, c1, p2, reach2, &near);
             out.candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-            if (g.packed >= k1) {
+            const std::size_t m = packWindow(coords, cols, q, r0, r1, c0, c1, p2, &near);
+            if (m >= k1) {
                 double sum = 0.0;
                 float t2 = 0.0f;
-                kNearestSum(&near, k1, &sum, &t2);
+                kNearestSum(near.data(), m, k1, &sum, &t2);
                 result = static_cast<float>(sum / k);
-                wc = radiusX(c, q.x, t2);
-                wr = radiusY(r, q.y, t2);
+                wc = radiusX(c, q.x, t2, wc);
+                wr = radiusY(r, q.y, t2, wr);
                 pivot2 = 1.15f * t2;
                 break;
             }
-            if (g.counted >= k1) {  // the pivot was too tight: this window suffices
-                pivot2 = kInf;
-                continue;
-            }
             pivot2 = kInf;
-            const Gathered all =
-                gather(map, member, cols, q, r0, r1, c0, c1, limit2, limit2, &near);
-            if (all.packed >= k1) {
-                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.end());
-                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1]));
-                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1]));
+            if (p2 < reach2 && packWindow(coords, cols, q, r0, r1, c0, c1, reach2, &near) >= k1) {
+                continue;  // the pivot was too tight: this window suffices
+            }
+            const std::size_t m_all = packWindow(coords, cols, q, r0, r1, c0, c1, limit2, &near);
+            if (m_all >= k1) {
+                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
+                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
+                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1], wr));
                 continue;
             }
             // Every cell within `limit` is inside the window: fewer than k exist.
