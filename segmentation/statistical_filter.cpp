@@ -13,46 +13,27 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float sq(float v) { return v * v; }
 
-// The set's coordinates as structure of arrays, NaN outside the set. A NaN
-// distance fails every `<=` test, as the +inf of a masked-out cell did, so the
-// distance loop needs no mask and the compiler vectorises it.
-struct SetCoords {
-    std::vector<float> x, y, z;
-};
-SetCoords setCoords(const RangeMap& map, const CellIndices& cells) {
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    SetCoords s;
-    s.x.assign(map.size(), nan);
-    s.y.assign(map.size(), nan);
-    s.z.assign(map.size(), nan);
-    for (CellIndex i : cells) {
-        const Point3f& p = map[i];
-        s.x[i] = p.x;
-        s.y[i] = p.y;
-        s.z[i] = p.z;
-    }
-    return s;
-}
-
-// Squared distances from q to the cells of rows [r0, r1] x cols [c0, c1] (the
-// query included, at 0; NaN outside the set) that are <= t2, row-major, to the
-// front of *packed (which only grows, so no call writes more than its entries);
-// returns their number. Writes are unconditional, so the loop has no
-// data-dependent branch; the float expression is the scalar one of the masked
-// gather it replaces, so the values and their order are bit-identical.
-std::size_t packWindow(const SetCoords& s, int cols, const Point3f& q, int r0, int r1, int c0,
-                       int c1, float t2, std::vector<float>* packed) {
-    const int width = c1 - c0 + 1;
+// Squared distances from q to the member cells of rows [r0, r1] x cols [c0, c1]
+// (the query included, at 0) that are <= t2, row-major, to the front of *packed;
+// returns their number. *packed only grows, so no call pays for initialising more
+// than it writes. Writes are unconditional and the count a sum of comparisons, so
+// the loop has no data-dependent branch. The map is read in place (a copy in
+// structure-of-arrays form cost more in memory traffic than it saved on a
+// 2560 x 2000 map).
+std::size_t packWindow(const RangeMap& map, const std::vector<uint8_t>& member, const Point3f& q,
+                       int r0, int r1, int c0, int c1, float t2, std::vector<float>* packed) {
+    const int cols = map.cols(), width = c1 - c0 + 1;
     const std::size_t n = static_cast<std::size_t>(r1 - r0 + 1) * width;
     if (packed->size() < n) packed->resize(n);
     float* out = packed->data();
     std::size_t m = 0;
     for (int r = r0; r <= r1; ++r) {
         const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
-        const float *x = &s.x[at], *y = &s.y[at], *z = &s.z[at];
+        const Point3f* p = &map.cells()[at];
+        const uint8_t* in = &member[at];
         for (int c = 0; c < width; ++c) {
-            const float dx = x[c] - q.x, dy = y[c] - q.y, dz = z[c] - q.z;
-            const float d2 = dx * dx + dy * dy + dz * dz;
+            const float dx = p[c].x - q.x, dy = p[c].y - q.y, dz = p[c].z - q.z;
+            const float d2 = in[c] ? dx * dx + dy * dy + dz * dz : kInf;
             out[m] = d2;
             m += d2 <= t2;
         }
@@ -76,8 +57,8 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     NeighbourDistances out;
     const int rows = map.rows(), cols = map.cols();
     const std::size_t k = static_cast<std::size_t>(neighbours);
-    const GridBounds bounds = gridBounds(map, cellMask(map, cells));
-    const SetCoords coords = setCoords(map, cells);
+    const std::vector<uint8_t> member = cellMask(map, cells);
+    const GridBounds bounds = gridBounds(map, member);
     const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
     out.d_mean.resize(cells.size());
     // Smallest radius w >= 1 whose squared outside bound reaches t2 (the axis size
@@ -134,7 +115,7 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
             const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
             const float p2 = std::min(pivot2, reach2);
             out.candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-            const std::size_t m = packWindow(coords, cols, q, r0, r1, c0, c1, p2, &near);
+            const std::size_t m = packWindow(map, member, q, r0, r1, c0, c1, p2, &near);
             if (m >= k1) {
                 double sum = 0.0;
                 float t2 = 0.0f;
@@ -146,10 +127,10 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
                 break;
             }
             pivot2 = kInf;
-            if (p2 < reach2 && packWindow(coords, cols, q, r0, r1, c0, c1, reach2, &near) >= k1) {
+            if (p2 < reach2 && packWindow(map, member, q, r0, r1, c0, c1, reach2, &near) >= k1) {
                 continue;  // the pivot was too tight: this window suffices
             }
-            const std::size_t m_all = packWindow(coords, cols, q, r0, r1, c0, c1, limit2, &near);
+            const std::size_t m_all = packWindow(map, member, q, r0, r1, c0, c1, limit2, &near);
             if (m_all >= k1) {
                 std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
                 wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
