@@ -41,7 +41,11 @@ std::size_t packWindow(const RangeMap& map, const std::vector<uint8_t>& member, 
     return m;
 }
 
-// Sum of the square roots of the k smallest of d[0, m) (m >= k) and the largest of them.
+// Sum of the square roots of the k smallest of d[0, m) (m >= k) and d[k - 1]: the
+// k-th smallest after the selection, but with exactly k entries the last one, not
+// necessarily the largest. It only seeds the next cell's window and pivot, which
+// are proved again there, never a result; kept as is so the windows, the packed
+// order and hence the sums stay bit-identical with the earlier gather.
 void kNearestSum(float* d, std::size_t m, std::size_t k, double* sum, float* kth) {
     if (m > k) std::nth_element(d, d + (k - 1), d + m);
     double s = 0.0;
