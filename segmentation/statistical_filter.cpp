@@ -14,45 +14,44 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 float sq(float v) { return v * v; }
 
 // Squared distances from q to the member cells of rows [r0, r1] x cols [c0, c1]
-// (the query included, at 0): those <= pack2 are packed into `packed`, and
-// those <= count2 (>= pack2) counted. Writes are unconditional and the counts
-// are sums of comparisons, so the loop has no data-dependent branch.
-struct Gathered {
-    std::size_t packed = 0;   // entries <= pack2
-    std::size_t counted = 0;  // entries <= count2
-};
-Gathered gather(const RangeMap& map, const std::vector<uint8_t>& member, int cols, const Point3f& q,
-                int r0, int r1, int c0, int c1, float pack2, float count2,
-                std::vector<float>* packed) {
-    Gathered g;
-    const int width = c1 - c0 + 1;
-    packed->resize(static_cast<std::size_t>(r1 - r0 + 1) * width);
+// (the query included, at 0) that are <= t2, row-major, to the front of *packed;
+// returns their number. *packed only grows, so no call pays for initialising more
+// than it writes. Writes are unconditional and the count a sum of comparisons, so
+// the loop has no data-dependent branch. The map is read in place (a copy in
+// structure-of-arrays form cost more in memory traffic than it saved on a
+// 2560 x 2000 map).
+std::size_t packWindow(const RangeMap& map, const std::vector<uint8_t>& member, const Point3f& q,
+                       int r0, int r1, int c0, int c1, float t2, std::vector<float>* packed) {
+    const int cols = map.cols(), width = c1 - c0 + 1;
+    const std::size_t n = static_cast<std::size_t>(r1 - r0 + 1) * width;
+    if (packed->size() < n) packed->resize(n);
     float* out = packed->data();
+    std::size_t m = 0;
     for (int r = r0; r <= r1; ++r) {
         const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
         const Point3f* p = &map.cells()[at];
-        const uint8_t* m = &member[at];
+        const uint8_t* in = &member[at];
         for (int c = 0; c < width; ++c) {
             const float dx = p[c].x - q.x, dy = p[c].y - q.y, dz = p[c].z - q.z;
-            const float d2 = m[c] ? dx * dx + dy * dy + dz * dz : kInf;
-            out[g.packed] = d2;
-            g.packed += d2 <= pack2;
-            g.counted += d2 <= count2;
+            const float d2 = in[c] ? dx * dx + dy * dy + dz * dz : kInf;
+            out[m] = d2;
+            m += d2 <= t2;
         }
     }
-    packed->resize(g.packed);
-    return g;
+    return m;
 }
 
-// Sum of the square roots of the k smallest entries of *d (size >= k) and the
-// largest of them.
-void kNearestSum(std::vector<float>* d, std::size_t k, double* sum, float* kth) {
-    std::vector<float>& v = *d;
-    if (v.size() > k) std::nth_element(v.begin(), v.begin() + (k - 1), v.end());
+// Sum of the square roots of the k smallest of d[0, m) (m >= k) and d[k - 1]: the
+// k-th smallest after the selection, but with exactly k entries the last one, not
+// necessarily the largest. It only seeds the next cell's window and pivot, which
+// are proved again there, never a result; kept as is so the windows, the packed
+// order and hence the sums stay bit-identical with the earlier gather.
+void kNearestSum(float* d, std::size_t m, std::size_t k, double* sum, float* kth) {
+    if (m > k) std::nth_element(d, d + (k - 1), d + m);
     double s = 0.0;
-    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(v[i]);
+    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(d[i]);
     *sum = s;
-    *kth = v[k - 1];
+    *kth = d[k - 1];
 }
 
 }  // namespace
@@ -66,18 +65,28 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     const GridBounds bounds = gridBounds(map, member);
     const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
     out.d_mean.resize(cells.size());
-    // Smallest radius whose squared outside bound reaches t2 (the axis size if none
-    // does). Squares throughout: sqrt(t2)^2 may round below t2, and the proof below
-    // compares squared distances.
-    auto radiusX = [&](int c, float x, float t2) {
-        int w = 1;
-        while (w < cols && sq(bounds.x.outside(c, x, w)) < t2) ++w;
+    // Smallest radius w >= 1 whose squared outside bound reaches t2 (the axis size
+    // if none does). Squares throughout: sqrt(t2)^2 may round below t2, and the
+    // proof below compares squared distances. The bound never decreases with w (the
+    // lines outside a wider window are a subset), so the search may start at the
+    // radius the previous cell needed and step down or up: same radius, fewer steps.
+    auto radius = [](const AxisBound& axis, int i, float v, float t2, int hint) {
+        const int n = axis.size();
+        auto reaches = [&](int w) { return sq(axis.outside(i, v, w)) >= t2; };
+        int w = std::min(std::max(hint, 1), n);
+        if (w < n && !reaches(w)) {
+            do ++w;
+            while (w < n && !reaches(w));
+        } else {
+            while (w > 1 && reaches(w - 1)) --w;
+        }
         return w;
     };
-    auto radiusY = [&](int r, float y, float t2) {
-        int w = 1;
-        while (w < rows && sq(bounds.y.outside(r, y, w)) < t2) ++w;
-        return w;
+    auto radiusX = [&](int c, float x, float t2, int hint) {
+        return radius(bounds.x, c, x, t2, hint);
+    };
+    auto radiusY = [&](int r, float y, float t2, int hint) {
+        return radius(bounds.y, r, y, t2, hint);
     };
     // The query is its own nearest point (distance 0), so the k nearest others are
     // the k + 1 nearest of the window minus one zero: same sum, no special case.
@@ -95,8 +104,7 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     // provably enough. With fewer points the binding axis doubles. Each cell starts
     // with the window its predecessor's t needed (neighbours agree).
     const std::size_t k1 = k + 1;
-    std::vector<float> near;
-    near.reserve(256);
+    std::vector<float> near(256);  // reused: no allocation per cell
     int wr = 1, wc = 1;
     float pivot2 = kInf;
     for (std::size_t n = 0; n < cells.size(); ++n) {
@@ -110,29 +118,27 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
             const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
             const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
             const float p2 = std::min(pivot2, reach2);
-            const Gathered g = gather(map, member, cols, q, r0, r1, c0, c1, p2, reach2, &near);
             out.candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-            if (g.packed >= k1) {
+            const std::size_t m = packWindow(map, member, q, r0, r1, c0, c1, p2, &near);
+            if (m >= k1) {
                 double sum = 0.0;
                 float t2 = 0.0f;
-                kNearestSum(&near, k1, &sum, &t2);
+                kNearestSum(near.data(), m, k1, &sum, &t2);
                 result = static_cast<float>(sum / k);
-                wc = radiusX(c, q.x, t2);
-                wr = radiusY(r, q.y, t2);
+                wc = radiusX(c, q.x, t2, wc);
+                wr = radiusY(r, q.y, t2, wr);
                 pivot2 = 1.15f * t2;
                 break;
             }
-            if (g.counted >= k1) {  // the pivot was too tight: this window suffices
-                pivot2 = kInf;
-                continue;
-            }
             pivot2 = kInf;
-            const Gathered all =
-                gather(map, member, cols, q, r0, r1, c0, c1, limit2, limit2, &near);
-            if (all.packed >= k1) {
-                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.end());
-                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1]));
-                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1]));
+            if (p2 < reach2 && packWindow(map, member, q, r0, r1, c0, c1, reach2, &near) >= k1) {
+                continue;  // the pivot was too tight: this window suffices
+            }
+            const std::size_t m_all = packWindow(map, member, q, r0, r1, c0, c1, limit2, &near);
+            if (m_all >= k1) {
+                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
+                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
+                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1], wr));
                 continue;
             }
             // Every cell within `limit` is inside the window: fewer than k exist.
