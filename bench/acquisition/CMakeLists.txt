@@ -1,2 +1,3 @@
 add_executable(acquisition_bench acquisition_bench.cpp)
-target_link_libraries(acquisition_bench PRIVATE pickcell_acquisition pickcell_simcam pickcell_core)
+target_link_libraries(acquisition_bench PRIVATE pickcell_acquisition pickcell_simcam pickcell_core
+    nlohmann_json::nlohmann_json)

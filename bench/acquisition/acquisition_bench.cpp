@@ -19,6 +19,7 @@
 
 #include "acquisition/profile_camera.h"
 #include "calibration/sensor_to_world.h"
+#include "common/bench_json.h"
 #include "simcam/sim_camera_server.h"
 #include "tests/acquisition/synthetic_scan.h"
 
@@ -64,7 +65,8 @@ std::pair<double, double> timeIt(int repeats, F f) {
     return {median(wall), median(cpu)};
 }
 
-void conversionTable(const pickcell::Recording& rec, int block_rows) {
+void conversionTable(const pickcell::Recording& rec, int block_rows,
+                     pickcell::bench::JsonReport& report) {
     using namespace pickcell;
     const CellMapping m = cellMapping(rec.sensor_to_world, rec.cols, rec.missing_value);
     RangeMap map(rec.rows, rec.cols);
@@ -97,6 +99,11 @@ void conversionTable(const pickcell::Recording& rec, int block_rows) {
                 all.first, all.second);
     std::printf("  %-48s %7.2f / %7.2f\n", "mapProfiles, last block only (new path)", one.first,
                 one.second);
+    // Latency after the last block: the new path converts one block, the old the whole scan.
+    report.add("scan to map after the last block",
+               {{"rows", rec.rows}, {"cols", rec.cols}, {"block_rows", block_rows}},
+               bench::method("mapProfiles, last block", one.first, one.second),
+               {bench::method("toRangeMap, whole scan (old path)", whole.first, whole.second)});
 }
 
 struct Row {
@@ -168,6 +175,7 @@ Row run(double line_rate_hz, int scans) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    pickcell::bench::JsonReport report("acquisition_bench", argc, argv);
     if (!enterLoopbackOnlyNamespace()) {
         std::fprintf(stderr, "acquisition_bench: cannot enter a network namespace (root?)\n");
         return 1;
@@ -176,7 +184,7 @@ int main(int argc, char** argv) {
     pickcell::test::SyntheticScanSpec spec;
     spec.rows = 2000;
     spec.cols = 1280;
-    conversionTable(pickcell::test::syntheticScan(spec), 500);
+    conversionTable(pickcell::test::syntheticScan(spec), 500, report);
     std::printf("\nscans of 1280 x 2000 profiles, blocks of 500, free-running, %d scans each\n",
                 scans);
     std::printf("%-10s %6s %6s %11s %10s %8s %10s %8s %9s %11s %10s\n", "line rate", "scans",
@@ -190,6 +198,15 @@ int main(int argc, char** argv) {
                     r.lost_packets, r.latency_median_ms, r.latency_max_ms, r.info_median_ms,
                     r.cpu_ms_per_scan, r.identical ? "yes" : "NO");
         ok = ok && r.identical;
+        report.add("GigE Vision acquisition at " +
+                       std::to_string(static_cast<int>(r.line_rate_hz)) + " Hz",
+                   {{"rows", 2000}, {"cols", 1280}, {"scans", r.scans}},
+                   pickcell::bench::method("ProfileCamera, latency last block to map",
+                                           r.latency_median_ms, NAN,
+                                           {{"profiles_per_s", r.profiles_per_s},
+                                            {"incomplete", r.incomplete},
+                                            {"failed", r.failed},
+                                            {"identical_to_recording", r.identical}}));
     }
     return ok ? 0 : 1;
 }

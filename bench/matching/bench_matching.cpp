@@ -5,6 +5,7 @@
 //     same normals, same start, same run; accuracy of both against the truth.
 //  2. The paper's workload end to end: 13 clusters x 8 templates, coarse (no
 //     initial guess) + fine + disparity + ranking, on 1 and 2 threads.
+//  3. Scaling: the same pipeline against clusters x templates, 1 x 1 ... 26 x 16.
 #include <pcl/registration/icp.h>
 
 #include <algorithm>
@@ -12,9 +13,10 @@
 #include <cstdio>
 #include <ctime>
 
+#include "common/bench_json.h"
 #include "matching/align.h"
 #include "matching/match.h"
-#include "part_scenes.h"
+#include "workload.h"
 
 using namespace pickcell;
 using Clock = std::chrono::steady_clock;
@@ -31,18 +33,7 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
 }
-void error(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth, double& mm, double& deg) {
-    mm = (est.translation() - truth.translation()).norm();
-    deg = Eigen::AngleAxisd(est.linear().transpose() * truth.linear()).angle() * 180 / M_PI;
-}
-
-test::Part scaled(test::Part p, double s, const std::string& name) {
-    auto h = p.height;
-    p.height = [h, s](double x, double y) { return s * h(x / s, y / s); };
-    p.radius *= s;
-    p.name = name;
-    return p;
-}
+using bench::poseError;
 
 pcl::PointCloud<pcl::PointNormal> withNormals(const ClusterView& v) {
     pcl::PointCloud<pcl::PointNormal> out;
@@ -56,9 +47,9 @@ pcl::PointCloud<pcl::PointNormal> withNormals(const ClusterView& v) {
     return out;
 }
 
-void oneAlignment(int repeats) {
+void oneAlignment(int repeats, bench::JsonReport& report) {
     const test::Sensor sensor;
-    const test::Part part = scaled(test::wedge(), 1.2, "wedge_l");  // ~20 000 cells
+    const test::Part part = bench::scaled(test::wedge(), 1.2, "wedge_l");  // ~20 000 cells
     const Eigen::Isometry3d truth = test::pose(1.1, 30.0, 25.0);
     const test::Scene scene = test::render({part}, {{0, truth}}, 300, 400, 0.0, 0.0, sensor, 3);
     const Template tpl = test::makeTemplate(part, 1, sensor, 4);
@@ -77,6 +68,7 @@ void oneAlignment(int repeats) {
         "| method | template points | median wall ms | median CPU ms | rounds | error mm | error "
         "deg |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
+    bench::json ours_default, ours_5000;  // 1 500 points (the default) and 5 000 (PCL's count)
     for (auto [n, boundary] : {std::pair{5000, 0.25}, {5000, 0.0}, {1500, 0.25}, {1000, 0.25}}) {
         params.fine_points = n;
         params.fine_boundary_fraction = boundary;
@@ -94,12 +86,17 @@ void oneAlignment(int repeats) {
             cpu.push_back(cpuMs() - c0);
         }
         double mm, deg;
-        error(toWorldPart(s.pose, t.centroid), truth, mm, deg);
+        poseError(toWorldPart(s.pose, t.centroid), truth, mm, deg);
         std::printf(
             "| pickcell grid ICP (Ceres, analytic, 1 block), boundary share %.2f | %zu | %.2f | "
             "%.2f "
             "| %d | %.4f | %.4f |\n",
             boundary, t.fine.size(), median(times), median(cpu), s.iterations, mm, deg);
+        const bench::json m =
+            bench::method("pickcell grid ICP, " + std::to_string(t.fine.size()) + " points",
+                          median(times), median(cpu), {{"error_mm", mm}, {"error_deg", deg}});
+        if (n == 1500) ours_default = m;
+        if (n == 5000 && boundary > 0) ours_5000 = m;
     }
     // PCL: the same 5 000 template points and the same normals.
     params.fine_points = 5000;
@@ -136,34 +133,59 @@ void oneAlignment(int repeats) {
     }
     Eigen::Isometry3d T(result.cast<double>());
     double mm, deg;
-    error(T, truth, mm, deg);
+    poseError(T, truth, mm, deg);
     std::printf(
         "| pcl::IterativeClosestPointWithNormals (kd-tree build included) | %zu | %.2f | %.2f | %s "
         "| %.4f | %.4f |\n",
         source->size(), median(times), median(cpu), iterations ? "conv." : "not conv.", mm, deg);
+    const bench::json pcl = bench::method(
+        "pcl::IterativeClosestPointWithNormals, " + std::to_string(source->size()) + " points",
+        median(times), median(cpu), {{"error_mm", mm}, {"error_deg", deg}});
+    const bench::json input = {{"cluster_cells", cluster.count},
+                               {"start", "3 deg / 1.5 deg / 1 mm off"}};
+    report.add("one fine alignment, default template points", input, ours_default, {pcl},
+               bench::paperAlignment());
+    report.add("one fine alignment, 5000 template points", input, ours_5000, {pcl},
+               bench::paperAlignment());
 }
 
-void paperWorkload(int repeats) {
-    const test::Sensor sensor;
-    std::vector<test::Part> parts = {test::box(30, 18, 10),
-                                     test::cylinder(10, 12),
-                                     test::lShape(),
-                                     test::wedge(),
-                                     test::pyramid(),
-                                     scaled(test::box(30, 18, 10), 0.8, "box_s"),
-                                     scaled(test::cylinder(10, 12), 0.75, "cylinder_s"),
-                                     scaled(test::wedge(), 0.8, "wedge_s")};
-    std::vector<Template> templates;
-    for (std::size_t k = 0; k < parts.size(); ++k) {
-        templates.push_back(test::makeTemplate(parts[k], static_cast<int>(k), sensor, 50 + k));
+struct Run {
+    double wall = 0, cpu = 0;
+    int correct = 0;
+    std::vector<double> mm, deg;
+};
+
+// matchClusters over the workload, `repeats` times: medians and accuracy.
+Run runWorkload(const bench::Workload& w, int threads, int repeats) {
+    MatchingParams params;
+    params.threads = threads;
+    std::vector<double> times, cpu;
+    MatchResult r;
+    for (int k = 0; k < repeats; ++k) {
+        const auto a = Clock::now();
+        const double c0 = cpuMs();
+        r = matchClusters(w.scene.map, w.scene.clusters, w.templates, params);
+        times.push_back(ms(a));
+        cpu.push_back(cpuMs() - c0);
     }
-    std::mt19937 rng(8);
-    std::uniform_real_distribution<double> yaw(0, 2 * M_PI);
-    std::vector<test::Placed> placed;
-    for (int s = 0; s < 13; ++s) {
-        placed.push_back({s % 8, test::pose(yaw(rng), 21.5 + 43 * (s % 4), 21.5 + 43 * (s / 4))});
+    Run out;
+    out.wall = median(times), out.cpu = median(cpu);
+    for (std::size_t c = 0; c < w.placed.size(); ++c) {
+        const ClusterMatch& m = r.clusters[c];
+        if (!m.assigned ||
+            w.templates[m.pick.template_index].part != w.parts[w.placed[c].part].name)
+            continue;
+        ++out.correct;
+        if (w.templates[m.pick.template_index].symmetry.kind != Symmetry::Kind::kNone) continue;
+        double e_mm, e_deg;
+        poseError(m.pick.T_world_part, w.placed[c].T_world_part, e_mm, e_deg);
+        out.mm.push_back(e_mm), out.deg.push_back(e_deg);
     }
-    const test::Scene scene = test::render(parts, placed, 860, 1147, 0.0, 0.0, sensor, 9);
+    return out;
+}
+
+void paperWorkload(int repeats, bench::JsonReport& report) {
+    const bench::Workload w = bench::makeWorkload(13, 8);
     std::printf(
         "\n2. paper workload: 13 clusters x 8 templates = 104 alignments, no initial guess\n");
     std::printf(
@@ -171,40 +193,67 @@ void paperWorkload(int repeats) {
         "mm | median err deg |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     for (int threads : {1, 2}) {
-        MatchingParams params;
-        params.threads = threads;
-        std::vector<double> times, cpu;
-        MatchResult r;
-        for (int k = 0; k < repeats; ++k) {
-            const auto a = Clock::now();
-            const double c0 = cpuMs();
-            r = matchClusters(scene.map, scene.clusters, templates, params);
-            times.push_back(ms(a));
-            cpu.push_back(cpuMs() - c0);
-        }
-        int correct = 0;
-        std::vector<double> mm, deg;
-        for (std::size_t c = 0; c < placed.size(); ++c) {
-            const ClusterMatch& m = r.clusters[c];
-            if (!m.assigned || templates[m.pick.template_index].part != parts[placed[c].part].name)
-                continue;
-            ++correct;
-            if (templates[m.pick.template_index].symmetry.kind != Symmetry::Kind::kNone) continue;
-            double e_mm, e_deg;
-            error(m.pick.T_world_part, placed[c].T_world_part, e_mm, e_deg);
-            mm.push_back(e_mm), deg.push_back(e_deg);
-        }
-        std::printf("| %d | %.1f | %.1f | %.2f | %d / 13 | %.4f | %.4f |\n", threads, median(times),
-                    median(cpu), median(cpu) / 104.0, correct, mm.empty() ? NAN : median(mm),
-                    deg.empty() ? NAN : median(deg));
+        const Run r = runWorkload(w, threads, repeats);
+        std::printf("| %d | %.1f | %.1f | %.2f | %d / 13 | %.4f | %.4f |\n", threads, r.wall, r.cpu,
+                    r.cpu / 104.0, r.correct, r.mm.empty() ? NAN : median(r.mm),
+                    r.deg.empty() ? NAN : median(r.deg));
+        bench::json m = bench::method(
+            "pickcell matchClusters, " + std::to_string(threads) + " thread(s)", r.wall, r.cpu,
+            {{"correct", r.correct},
+             {"clusters", 13},
+             {"median_error_mm", r.mm.empty() ? NAN : median(r.mm)},
+             {"median_error_deg", r.deg.empty() ? NAN : median(r.deg)}});
+        report.add("13 clusters x 8 templates, " + std::to_string(threads) + " thread(s)",
+                   {{"clusters", 13}, {"templates", 8}, {"threads", threads}}, m, {},
+                   bench::paperWorkload());
     }
+    std::printf(
+        "| paper (fixed reference, Core i5-3350P) | 7800 | - | 75 (70 per alignment) | - | - | - "
+        "|\n");
+}
+
+// Time against clusters x templates on one thread: each pair is independent work,
+// so ms per pair should stay flat (growth exponent <= 1 in the pair count).
+void scaling(int repeats, bench::JsonReport& report) {
+    std::printf("\n3. scaling: clusters x templates, 1 thread, clusters 50 mm apart\n");
+    std::printf(
+        "| clusters x templates | pairs | median wall ms | median CPU ms | CPU ms per pair | "
+        "growth exponent | correct |\n|---|---|---|---|---|---|---|\n");
+    bench::json rows = bench::json::array();
+    double prev_cpu = 0, prev_pairs = 0;
+    for (auto [c, t] : {std::pair{1, 1}, {4, 2}, {8, 4}, {13, 8}, {26, 8}, {13, 16}, {26, 16}}) {
+        const bench::Workload w = bench::makeWorkload(c, t, 50.0);
+        const Run r = runWorkload(w, 1, repeats);
+        const double pairs = double(c) * t;
+        const double exponent =
+            prev_pairs > 0 ? std::log(r.cpu / prev_cpu) / std::log(pairs / prev_pairs) : NAN;
+        char growth[16] = "-";
+        if (prev_pairs > 0 && pairs != prev_pairs)
+            std::snprintf(growth, sizeof growth, "%.2f", exponent);
+        std::printf("| %d x %d | %.0f | %.1f | %.1f | %.2f | %s | %d / %d |\n", c, t, pairs, r.wall,
+                    r.cpu, r.cpu / pairs, growth, r.correct, c);
+        rows.push_back({{"clusters", c},
+                        {"templates", t},
+                        {"pairs", pairs},
+                        {"median_ms", r.wall},
+                        {"cpu_ms", r.cpu},
+                        {"cpu_ms_per_pair", r.cpu / pairs},
+                        {"correct", r.correct}});
+        prev_cpu = r.cpu, prev_pairs = pairs;
+    }
+    bench::json m = bench::method("pickcell matchClusters, 1 thread", rows.back()["median_ms"],
+                                  rows.back()["cpu_ms"]);
+    m["scaling"] = rows;
+    report.add("matching scaling, 1x1 .. 26x16", {{"pairs", "1 .. 416"}}, m);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+    bench::JsonReport report("bench_matching", argc, argv);
     const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
-    oneAlignment(repeats);
-    paperWorkload(std::max(1, repeats / 4));
+    oneAlignment(repeats, report);
+    paperWorkload(std::max(1, repeats / 4), report);
+    scaling(std::max(1, repeats / 7), report);
     return 0;
 }

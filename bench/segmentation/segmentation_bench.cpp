@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
 #include <vector>
 
+#include "common/bench_json.h"
 #include "core/cloud_io.h"
 #include "segmentation/clustering.h"
 #include "segmentation/segment.h"
@@ -47,7 +49,7 @@ double medianMs(int runs, const std::function<void()>& f, double* cpu_ms) {
     return median(wall);
 }
 
-void run(const char* name, const bench::SceneSpec& spec, int runs) {
+void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonReport& report) {
     RangeMap empty;
     const RangeMap scan = bench::syntheticScene(spec, &empty);
     SegmentationParams params;
@@ -120,20 +122,90 @@ void run(const char* name, const bench::SceneSpec& spec, int runs) {
                 (pcl_sor + pcl_ece) / total);
     std::printf("| total, thread CPU time | %.2f | %.1f | %.1fx |\n", total_cpu, sor_cpu + ece_cpu,
                 (sor_cpu + ece_cpu) / total_cpu);
+    // The paper: ~2 s for a filtered cloud of ~110 000 points (Core i5-3350P).
+    std::printf(
+        "| paper (fixed reference, %d object points here vs ~110 000) | %.0f | - | %.1fx |\n",
+        res.counts.object_cells, 2000.0, 2000.0 / total);
+
+    const bench::json input = {{"rows", scan.rows()},
+                               {"cols", scan.cols()},
+                               {"object_points", res.counts.object_cells},
+                               {"parts", spec.parts}};
+    bench::json ours = bench::method("pickcell segment()", total, total_cpu,
+                                     {{"clusters", res.counts.clusters},
+                                      {"selected", res.counts.selected},
+                                      {"true_parts", spec.parts}});
+    ours["runs"] = runs;
+    bench::json peer = bench::method(
+        "PCL StatisticalOutlierRemoval + EuclideanClusterExtraction", pcl_sor + pcl_ece,
+        sor_cpu + ece_cpu, {{"clusters", pcl_clusters.size()}, {"true_parts", spec.parts}});
+    peer["runs"] = pcl_runs;
+    report.add(std::string("segmentation, ") + name, input, ours, {peer},
+               bench::paperSegmentation());
+}
+
+// Time of segment() against the map size at the paper's density of parts: the
+// grid algorithms are meant to be linear in the cells, so ms per Mpoint should
+// stay flat (growth exponent log(t2/t1) / log(n2/n1) <= 1, on CPU time).
+void scaling(int runs, bench::JsonReport& report) {
+    std::printf("\nscaling: segment() against map size (paper aspect, 16 parts per 0.89 Mcells)\n");
+    std::printf(
+        "| Mcells | map | object points | parts | median wall ms | median CPU ms | ns per cell | "
+        "growth exponent |\n|---|---|---|---|---|---|---|---|\n");
+    double prev_ms = 0, prev_n = 0;
+    bench::json rows = bench::json::array();
+    for (const double mcells : {0.25, 0.5, 1.0, 2.0, 4.0}) {
+        bench::SceneSpec spec;
+        spec.cols = static_cast<int>(std::lround(std::sqrt(mcells * 1e6 * 720.0 / 1230.0)));
+        spec.rows = static_cast<int>(std::lround(mcells * 1e6 / spec.cols));
+        const double n = double(spec.rows) * spec.cols;
+        spec.parts = std::max(1, static_cast<int>(std::lround(16.0 * n / (1230.0 * 720.0))));
+        spec.seed = 10 + static_cast<uint32_t>(mcells * 4);
+        RangeMap empty;
+        const RangeMap scan = bench::syntheticScene(spec, &empty);
+        SegmentationParams params;
+        const PlateFit fit = fitPlate(empty, params.plate);
+        if (!fit.ok) continue;
+        SegmentationResult res;
+        double cpu = 0;
+        const double wall = medianMs(
+            mcells > 1.5 ? std::max(1, runs / 3) : runs,
+            [&] { res = segment(scan, fit.model, params); }, &cpu);
+        // On CPU time: other jobs on the shared machine inflate wall time unevenly.
+        const double exponent = prev_n > 0 ? std::log(cpu / prev_ms) / std::log(n / prev_n) : NAN;
+        char growth[16] = "-";
+        if (prev_n > 0) std::snprintf(growth, sizeof growth, "%.2f", exponent);
+        std::printf("| %.2f | %d x %d | %d | %d | %.1f | %.1f | %.1f | %s |\n", n / 1e6, spec.rows,
+                    spec.cols, res.counts.object_cells, spec.parts, wall, cpu, 1e6 * wall / n,
+                    growth);
+        rows.push_back({{"cells", n},
+                        {"object_points", res.counts.object_cells},
+                        {"median_ms", wall},
+                        {"cpu_ms", cpu},
+                        {"ns_per_cell", 1e6 * wall / n},
+                        {"growth_exponent", prev_n > 0 ? bench::json(exponent) : bench::json()}});
+        prev_ms = cpu, prev_n = n;
+    }
+    bench::json ours =
+        bench::method("pickcell segment()", rows.back()["median_ms"], rows.back()["cpu_ms"]);
+    ours["scaling"] = rows;
+    report.add("segmentation scaling, 0.25-4 Mcells", {{"cells", "0.25e6 .. 4e6"}}, ours);
 }
 
 }  // namespace
 }  // namespace pickcell
 
 int main(int argc, char** argv) {
+    pickcell::bench::JsonReport report("segmentation_bench", argc, argv);
     const int runs = argc > 1 ? std::atoi(argv[1]) : 9;
     pickcell::bench::SceneSpec paper;
-    pickcell::run("paper size", paper, runs);
+    pickcell::run("paper size", paper, runs, report);
     pickcell::bench::SceneSpec large;
     large.rows = 2000;
     large.cols = 2560;
     large.parts = 16 * 6;  // same density over a 5.8x larger field
     large.seed = 2;
-    pickcell::run("large", large, std::max(1, runs / 3));
+    pickcell::run("large", large, std::max(1, runs / 3), report);
+    pickcell::scaling(std::max(1, runs / 2), report);
     return 0;
 }

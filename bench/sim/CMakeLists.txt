@@ -1,2 +1,2 @@
 add_executable(sim_render_bench sim_render_bench.cpp)
-target_link_libraries(sim_render_bench PRIVATE pickcell_sim)
+target_link_libraries(sim_render_bench PRIVATE pickcell_sim nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/bench_json.h"
 #include "sim/physics.h"
 #include "sim/render.h"
 
@@ -60,6 +61,7 @@ SceneResult drop(const PartLibrary& lib, const DropParams& d, uint64_t seed,
 }  // namespace
 
 int main(int argc, char** argv) {
+    pickcell::bench::JsonReport report("sim_render_bench", argc, argv);
     const int repeats = argc > 1 ? std::atoi(argv[1]) : 3;
     const uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
     const PartLibrary lib = PartLibrary::standard();
@@ -76,6 +78,8 @@ int main(int argc, char** argv) {
         std::printf("%-34s %8d %10.2f %10.0f %10.0f\n",
                     (std::to_string(d.parts) + "-part pile").c_str(), d.parts, piles[i].simulated_s,
                     1e3 * t.wall_s, 1e3 * t.cpu_s);
+        report.add("physics, " + std::to_string(d.parts) + "-part pile", {{"parts", d.parts}},
+                   pickcell::bench::method("Bullet drop", 1e3 * t.wall_s, 1e3 * t.cpu_s));
     }
     {
         DropParams d;
@@ -119,6 +123,11 @@ int main(int argc, char** argv) {
         const Timing t = renderTime(*c.scene, lib, c.params, seed, repeats);
         std::printf("%-34s %8zu %10.3f %10.3f %12.0f\n", c.name, c.scene->parts.size(), t.wall_s,
                     t.cpu_s, c.params.profiles / t.wall_s);
+        report.add(std::string("render, ") + c.name,
+                   {{"parts", c.scene->parts.size()},
+                    {"rows", c.params.profiles},
+                    {"cols", c.params.columns}},
+                   pickcell::bench::method("SimRanger (Embree)", 1e3 * t.wall_s, 1e3 * t.cpu_s));
     }
     return 0;
 }
