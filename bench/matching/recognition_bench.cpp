@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <ctime>
 #include <opencv2/surface_matching.hpp>
-#include <opencv2/surface_matching/ppf_helpers.hpp>
 
 #include "common/bench_json.h"
 #include "matching/match.h"
@@ -37,10 +36,10 @@ double maxOf(const std::vector<double>& v) {
 
 // N x 6 float rows (x y z nx ny nz), the layout ppf_match_3d reads, from the cells
 // of a view that have a normal: both methods see the same points and normals.
-// Every kStride-th row and column only: PPF quantises its input at 5 % of the
-// model diameter (~1.5 mm here) anyway, far coarser than the 0.45 x 0.6 mm this
-// keeps, but its training time grows much faster than the input size (18 000
-// template cells did not train in a minute; pitfalls.md).
+// Every kStride-th row and column only (0.9 x 1.2 mm): PPF quantises its input
+// at 5 % of the model diameter (~1.5 mm here) anyway, but its training time grows
+// much faster than the input (pitfalls.md): the 18 000-cell box template did not
+// train in a minute, every 3rd row and column took 68 s, every 6th 2.4-3 s.
 constexpr int kStride = 6;
 cv::Mat toPpfCloud(const ClusterView& v) {
     cv::Mat out(0, 6, CV_32F);
