@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <ctime>
 #include <opencv2/surface_matching.hpp>
+#include <string>
 
 #include "common/bench_json.h"
 #include "matching/match.h"
@@ -64,6 +65,7 @@ struct Outcome {
 struct Accuracy {
     int correct = 0, within_bound = 0, asymmetric = 0;
     std::vector<double> mm, deg;
+    std::string outside;  // "cluster part mm/deg" of each pose over the bound
 };
 
 // Identification against the placed part; pose error only for parts without
@@ -79,6 +81,12 @@ Accuracy score(const bench::Workload& w, const std::vector<Outcome>& out) {
         bench::poseError(out[c].T_world_part, w.placed[c].T_world_part, mm, deg);
         ++a.asymmetric;
         a.within_bound += mm <= 1.0 && deg <= 1.0;  // the false-pick bound of eval
+        if (mm > 1.0 || deg > 1.0) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, " #%zu %s %.2f mm / %.2f deg;", c,
+                          w.templates[t].part.c_str(), mm, deg);
+            a.outside += buf;
+        }
         a.mm.push_back(mm), a.deg.push_back(deg);
     }
     return a;
@@ -191,6 +199,9 @@ int main(int argc, char** argv) {
     printRow("OpenCV PPF + ICP, pose given the right template (same run)", NAN, NAN, ak, n);
     std::printf(
         "| paper (Core i5-3350P) | 7800 | - | 13 / 13 (of its scene) | - | - | - | - | - |\n");
+    std::printf("over 1 mm / 1°: pickcell%s PPF (given template)%s\n",
+                ao.outside.empty() ? " none;" : ao.outside.c_str(),
+                ak.outside.empty() ? " none" : ak.outside.c_str());
     std::printf("PPF / pickcell: %.1fx wall, %.1fx CPU\n", median(ppf_wall) / median(wall),
                 median(ppf_cpu) / median(cpu));
 
