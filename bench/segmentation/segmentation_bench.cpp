@@ -6,13 +6,13 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdint>
+#include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <functional>
 #include <vector>
 
+#include "common/bench_json.h"
 #include "core/cloud_io.h"
 #include "segmentation/clustering.h"
 #include "segmentation/segment.h"
@@ -32,60 +32,6 @@ double median(std::vector<double> v) {
     return v[v.size() / 2];
 }
 
-// FNV-1a over everything segment() returns that later stages use (cells, boxes,
-// selection, occlusions, filter statistics, counts): equal digests before and
-// after an optimisation show the results are bit-identical on these scenes.
-class Digest {
-  public:
-    template <class T>
-    void add(const T& v) {
-        unsigned char b[sizeof(T)];
-        std::memcpy(b, &v, sizeof(T));
-        for (unsigned char c : b) h_ = (h_ ^ c) * 1099511628211ull;
-    }
-    template <class T>
-    void addAll(const std::vector<T>& v) {
-        add(v.size());
-        for (const T& x : v) add(x);
-    }
-    uint64_t value() const { return h_; }
-
-  private:
-    uint64_t h_ = 1469598103934665603ull;
-};
-
-uint64_t digestOf(const SegmentationResult& r, const std::vector<float>& d_mean) {
-    Digest d;
-    d.addAll(d_mean);
-    for (const SegmentedCluster& c : r.clusters) {
-        d.addAll(c.cells);
-        d.addAll(c.filtered_cells);
-        d.add(c.box);
-        d.add(c.mean_z_mm);
-        d.add(c.selected);
-        d.addAll(c.occluded_by);
-        d.addAll(c.occludes);
-    }
-    for (const Occlusion& o : r.occlusions) {
-        d.add(o.upper);
-        d.add(o.lower);
-        d.add(o.upper_mean_z);
-        d.add(o.lower_mean_z);
-    }
-    const DistanceStats& s = r.filter_stats;
-    d.add(s.mu);
-    d.add(s.sigma);
-    d.add(s.threshold);
-    d.addAll(s.histogram);
-    const SegmentationCounts& n = r.counts;
-    for (int v :
-         {n.valid_cells, n.plate_cells, n.object_cells, n.filtered_out, n.isolated, n.clusters,
-          n.noise_clusters, n.noise_points, n.selected, n.occluded, n.regained, n.unclaimed}) {
-        d.add(v);
-    }
-    return d.value();
-}
-
 // Median wall-clock ms of f over the runs; *cpu_ms gets the median thread CPU ms,
 // which a machine shared with other jobs inflates less than wall time.
 double medianMs(int runs, const std::function<void()>& f, double* cpu_ms) {
@@ -103,7 +49,7 @@ double medianMs(int runs, const std::function<void()>& f, double* cpu_ms) {
     return median(wall);
 }
 
-void run(const char* name, const bench::SceneSpec& spec, int runs, bool with_pcl) {
+void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonReport& report) {
     RangeMap empty;
     const RangeMap scan = bench::syntheticScene(spec, &empty);
     SegmentationParams params;
@@ -124,25 +70,10 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bool with_pcl
         return v[v.size() / 2];
     };
     const SegmentationResult& res = results.front();
-    const PlateSubtraction objects = subtractPlate(scan, fit.model, params.plate);
-    const NeighbourDistances nd = meanNeighbourDistances(
-        scan, objects.object_cells, params.filter.neighbours, params.filter.max_search_mm);
-    std::printf("\n%s: %d x %d map, %d valid, %d object points, %d parts\n", name, scan.rows(),
-                scan.cols(), res.counts.valid_cells, res.counts.object_cells, spec.parts);
-    std::printf("  result digest %016llx (k-NN candidates %lld)\n",
-                static_cast<unsigned long long>(digestOf(res, nd.d_mean)), nd.candidates);
-    if (!with_pcl) {
-        std::printf(
-            "  ours: total %.2f ms (CPU %.2f), filter %.2f, clustering %.2f, "
-            "restoration %.2f, plate %.2f, selection %.2f\n",
-            total, total_cpu, stage(&StageTimings::filter), stage(&StageTimings::clustering),
-            stage(&StageTimings::restoration), stage(&StageTimings::plate),
-            stage(&StageTimings::selection));
-        return;
-    }
 
     // PCL on the same object points (unorganised: the organised path aborts on NaN
     // cells in Debian's asserting build unless given indices, pitfalls.md).
+    const PlateSubtraction objects = subtractPlate(scan, fit.model, params.plate);
     const auto cloud = toPcl(scan, objects.object_cells).makeShared();
     pcl::PointCloud<pcl::PointXYZ>::Ptr filtered(new pcl::PointCloud<pcl::PointXYZ>);
     const int pcl_runs = std::max(1, runs / 3);
@@ -173,6 +104,8 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bool with_pcl
         },
         &ece_cpu);
 
+    std::printf("\n%s: %d x %d map, %d valid, %d object points, %d parts\n", name, scan.rows(),
+                scan.cols(), res.counts.valid_cells, res.counts.object_cells, spec.parts);
     std::printf("  ours: %d filtered out, %d clusters (%d selected); PCL: %zu kept, %zu clusters\n",
                 res.counts.filtered_out, res.counts.clusters, res.counts.selected, filtered->size(),
                 pcl_clusters.size());
@@ -189,33 +122,90 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bool with_pcl
                 (pcl_sor + pcl_ece) / total);
     std::printf("| total, thread CPU time | %.2f | %.1f | %.1fx |\n", total_cpu, sor_cpu + ece_cpu,
                 (sor_cpu + ece_cpu) / total_cpu);
+    // The paper: ~2 s for a filtered cloud of ~110 000 points (Core i5-3350P).
+    std::printf(
+        "| paper (fixed reference, %d object points here vs ~110 000) | %.0f | - | %.1fx |\n",
+        res.counts.object_cells, 2000.0, 2000.0 / total);
+
+    const bench::json input = {{"rows", scan.rows()},
+                               {"cols", scan.cols()},
+                               {"object_points", res.counts.object_cells},
+                               {"parts", spec.parts}};
+    bench::json ours = bench::method("pickcell segment()", total, total_cpu,
+                                     {{"clusters", res.counts.clusters},
+                                      {"selected", res.counts.selected},
+                                      {"true_parts", spec.parts}});
+    ours["runs"] = runs;
+    bench::json peer = bench::method(
+        "PCL StatisticalOutlierRemoval + EuclideanClusterExtraction", pcl_sor + pcl_ece,
+        sor_cpu + ece_cpu, {{"clusters", pcl_clusters.size()}, {"true_parts", spec.parts}});
+    peer["runs"] = pcl_runs;
+    report.add(std::string("segmentation, ") + name, input, ours, {peer},
+               bench::paperSegmentation());
+}
+
+// Time of segment() against the map size at the paper's density of parts: the
+// grid algorithms are meant to be linear in the cells, so ms per Mpoint should
+// stay flat (growth exponent log(t2/t1) / log(n2/n1) <= 1, on CPU time).
+void scaling(int runs, bench::JsonReport& report) {
+    std::printf("\nscaling: segment() against map size (paper aspect, 16 parts per 0.89 Mcells)\n");
+    std::printf(
+        "| Mcells | map | object points | parts | median wall ms | median CPU ms | ns per cell | "
+        "growth exponent |\n|---|---|---|---|---|---|---|---|\n");
+    double prev_ms = 0, prev_n = 0;
+    bench::json rows = bench::json::array();
+    for (const double mcells : {0.25, 0.5, 1.0, 2.0, 4.0}) {
+        bench::SceneSpec spec;
+        spec.cols = static_cast<int>(std::lround(std::sqrt(mcells * 1e6 * 720.0 / 1230.0)));
+        spec.rows = static_cast<int>(std::lround(mcells * 1e6 / spec.cols));
+        const double n = double(spec.rows) * spec.cols;
+        spec.parts = std::max(1, static_cast<int>(std::lround(16.0 * n / (1230.0 * 720.0))));
+        spec.seed = 10 + static_cast<uint32_t>(mcells * 4);
+        RangeMap empty;
+        const RangeMap scan = bench::syntheticScene(spec, &empty);
+        SegmentationParams params;
+        const PlateFit fit = fitPlate(empty, params.plate);
+        if (!fit.ok) continue;
+        SegmentationResult res;
+        double cpu = 0;
+        const double wall = medianMs(
+            mcells > 1.5 ? std::max(1, runs / 3) : runs,
+            [&] { res = segment(scan, fit.model, params); }, &cpu);
+        // On CPU time: other jobs on the shared machine inflate wall time unevenly.
+        const double exponent = prev_n > 0 ? std::log(cpu / prev_ms) / std::log(n / prev_n) : NAN;
+        char growth[16] = "-";
+        if (prev_n > 0) std::snprintf(growth, sizeof growth, "%.2f", exponent);
+        std::printf("| %.2f | %d x %d | %d | %d | %.1f | %.1f | %.1f | %s |\n", n / 1e6, spec.rows,
+                    spec.cols, res.counts.object_cells, spec.parts, wall, cpu, 1e6 * wall / n,
+                    growth);
+        rows.push_back({{"cells", n},
+                        {"object_points", res.counts.object_cells},
+                        {"median_ms", wall},
+                        {"cpu_ms", cpu},
+                        {"ns_per_cell", 1e6 * wall / n},
+                        {"growth_exponent", prev_n > 0 ? bench::json(exponent) : bench::json()}});
+        prev_ms = cpu, prev_n = n;
+    }
+    bench::json ours =
+        bench::method("pickcell segment()", rows.back()["median_ms"], rows.back()["cpu_ms"]);
+    ours["scaling"] = rows;
+    report.add("segmentation scaling, 0.25-4 Mcells", {{"cells", "0.25e6 .. 4e6"}}, ours);
 }
 
 }  // namespace
 }  // namespace pickcell
 
-// segmentation_bench [runs] [--no-pcl] [--paper-only]: --no-pcl times pickcell only
-// (profiling, before/after digests); --paper-only skips the 2560 x 2000 map.
 int main(int argc, char** argv) {
-    int runs = 9;
-    bool with_pcl = true, large_map = true;
-    for (int i = 1; i < argc; ++i) {
-        if (std::strcmp(argv[i], "--no-pcl") == 0) {
-            with_pcl = false;
-        } else if (std::strcmp(argv[i], "--paper-only") == 0) {
-            large_map = false;
-        } else {
-            runs = std::max(1, std::atoi(argv[i]));
-        }
-    }
+    pickcell::bench::JsonReport report("segmentation_bench", argc, argv);
+    const int runs = argc > 1 ? std::atoi(argv[1]) : 9;
     pickcell::bench::SceneSpec paper;
-    pickcell::run("paper size", paper, runs, with_pcl);
-    if (!large_map) return 0;
+    pickcell::run("paper size", paper, runs, report);
     pickcell::bench::SceneSpec large;
     large.rows = 2000;
     large.cols = 2560;
     large.parts = 16 * 6;  // same density over a 5.8x larger field
     large.seed = 2;
-    pickcell::run("large", large, std::max(1, runs / 3), with_pcl);
+    pickcell::run("large", large, std::max(1, runs / 3), report);
+    pickcell::scaling(std::max(1, runs / 2), report);
     return 0;
 }
