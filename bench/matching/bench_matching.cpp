@@ -14,26 +14,20 @@
 #include <ctime>
 
 #include "common/bench_json.h"
+#include "common/bench_timing.h"
 #include "matching/align.h"
 #include "matching/match.h"
 #include "workload.h"
 
 using namespace pickcell;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
 
 namespace {
 
-double ms(Clock::time_point a) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
-}
-// Process CPU time, ms: on a shared machine wall time also counts other
-// processes' turns; CPU time counts only this work (summed over threads).
-double cpuMs() { return 1000.0 * std::clock() / CLOCKS_PER_SEC; }
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
+using bench::median;
+using bench::msSince;
 using bench::poseError;
+using bench::processCpuMs;
 
 pcl::PointCloud<pcl::PointNormal> withNormals(const ClusterView& v) {
     pcl::PointCloud<pcl::PointNormal> out;
@@ -80,10 +74,10 @@ void oneAlignment(int repeats, bench::JsonReport& report) {
         IcpSummary s;
         for (int k = 0; k < repeats; ++k) {
             const auto a = Clock::now();
-            const double c0 = cpuMs();
+            const double c0 = processCpuMs();
             s = alignIcp(t.fine, cluster, init, o);
-            times.push_back(ms(a));
-            cpu.push_back(cpuMs() - c0);
+            times.push_back(msSince(a));
+            cpu.push_back(processCpuMs() - c0);
         }
         double mm, deg;
         poseError(toWorldPart(s.pose, t.centroid), truth, mm, deg);
@@ -116,7 +110,7 @@ void oneAlignment(int repeats, bench::JsonReport& report) {
     int iterations = 0;
     for (int k = 0; k < std::max(3, repeats / 4); ++k) {
         const auto a = Clock::now();
-        const double c0 = cpuMs();
+        const double c0 = processCpuMs();
         pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
         icp.setInputSource(source);
         icp.setInputTarget(target);
@@ -126,8 +120,8 @@ void oneAlignment(int repeats, bench::JsonReport& report) {
         icp.setEuclideanFitnessEpsilon(1e-12);
         pcl::PointCloud<pcl::PointNormal> aligned;
         icp.align(aligned, start.matrix().cast<float>());
-        times.push_back(ms(a));
-        cpu.push_back(cpuMs() - c0);
+        times.push_back(msSince(a));
+        cpu.push_back(processCpuMs() - c0);
         result = icp.getFinalTransformation();
         iterations = icp.hasConverged() ? 1 : 0;
     }
@@ -159,17 +153,10 @@ struct Run {
 Run runWorkload(const bench::Workload& w, int threads, int repeats) {
     MatchingParams params;
     params.threads = threads;
-    std::vector<double> times, cpu;
-    MatchResult r;
-    for (int k = 0; k < repeats; ++k) {
-        const auto a = Clock::now();
-        const double c0 = cpuMs();
-        r = matchClusters(w.scene.map, w.scene.clusters, w.templates, params);
-        times.push_back(ms(a));
-        cpu.push_back(cpuMs() - c0);
-    }
+    const bench::TimedMatch timed = bench::timedMatch(w, params, repeats);
+    const MatchResult& r = timed.result;
     Run out;
-    out.wall = median(times), out.cpu = median(cpu);
+    out.wall = median(timed.wall_ms), out.cpu = median(timed.cpu_ms);
     for (std::size_t c = 0; c < w.placed.size(); ++c) {
         const ClusterMatch& m = r.clusters[c];
         if (!m.assigned ||

@@ -14,23 +14,18 @@
 #include <string>
 
 #include "common/bench_json.h"
+#include "common/bench_timing.h"
 #include "matching/match.h"
 #include "workload.h"
 
 using namespace pickcell;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
 
 namespace {
 
-double ms(Clock::time_point a) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - a).count();
-}
-double cpuMs() { return 1000.0 * std::clock() / CLOCKS_PER_SEC; }
-double median(std::vector<double> v) {
-    if (v.empty()) return NAN;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
+using bench::median;
+using bench::msSince;
+using bench::processCpuMs;
 double maxOf(const std::vector<double>& v) {
     return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
 }
@@ -116,14 +111,10 @@ int main(int argc, char** argv) {
     params.threads = 1;  // OpenCV's PPF is not threaded in Debian's build (pitfalls.md)
 
     // pickcell: coarse + fine + disparity + ranking over all 104 pairs.
-    std::vector<double> wall, cpu;
-    MatchResult r;
-    for (int k = 0; k < repeats; ++k) {
-        const auto a = Clock::now();
-        const double c0 = cpuMs();
-        r = matchClusters(w.scene.map, w.scene.clusters, w.templates, params);
-        wall.push_back(ms(a)), cpu.push_back(cpuMs() - c0);
-    }
+    const bench::TimedMatch timed = bench::timedMatch(w, params, repeats);
+    const MatchResult& r = timed.result;
+    const std::vector<double>& wall = timed.wall_ms;
+    const std::vector<double>& cpu = timed.cpu_ms;
     std::vector<Outcome> ours(n);
     for (std::size_t c = 0; c < n; ++c) {
         if (!r.clusters[c].assigned) continue;
@@ -135,16 +126,16 @@ int main(int argc, char** argv) {
     std::vector<cv::Mat> models;
     std::vector<std::unique_ptr<cv::ppf_match_3d::PPF3DDetector>> detectors;
     const auto t_train = Clock::now();
-    const double c_train = cpuMs();
+    const double c_train = processCpuMs();
     for (const Template& t : w.templates) {
         models.push_back(toPpfCloud(makeClusterView(t.map, validCells(t.map), params)));
         detectors.push_back(std::make_unique<cv::ppf_match_3d::PPF3DDetector>(0.05, 0.05));
         const auto a = Clock::now();
         detectors.back()->trainModel(models.back());
         std::fprintf(stderr, "PPF trained %s (%d points) in %.0f ms\n", t.part.c_str(),
-                     models.back().rows, ms(a));
+                     models.back().rows, msSince(a));
     }
-    const double train_wall = ms(t_train), train_cpu = cpuMs() - c_train;
+    const double train_wall = msSince(t_train), train_cpu = processCpuMs() - c_train;
     std::vector<cv::Mat> scenes;
     for (const CellIndices& cells : w.scene.clusters) {
         scenes.push_back(toPpfCloud(makeClusterView(w.scene.map, cells, params)));
@@ -157,7 +148,7 @@ int main(int argc, char** argv) {
     const int ppf_repeats = std::max(1, repeats / 3);  // ~10x slower than ours
     for (int k = 0; k < ppf_repeats; ++k) {
         const auto a = Clock::now();
-        const double c0 = cpuMs();
+        const double c0 = processCpuMs();
         for (std::size_t c = 0; c < n; ++c) {
             double best = std::numeric_limits<double>::infinity();
             for (std::size_t t = 0; t < detectors.size(); ++t) {
@@ -182,7 +173,7 @@ int main(int argc, char** argv) {
                 }
             }
         }
-        ppf_wall.push_back(ms(a)), ppf_cpu.push_back(cpuMs() - c0);
+        ppf_wall.push_back(msSince(a)), ppf_cpu.push_back(processCpuMs() - c0);
     }
 
     const Accuracy ao = score(w, ours), at = score(w, theirs), ak = score(w, theirs_known);

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "common/bench_timing.h"
+#include "matching/match.h"
 #include "part_scenes.h"
 
 namespace pickcell::bench {
@@ -77,6 +79,24 @@ inline void poseError(const Eigen::Isometry3d& est, const Eigen::Isometry3d& tru
                       double& deg) {
     mm = (est.translation() - truth.translation()).norm();
     deg = Eigen::AngleAxisd(est.linear().transpose() * truth.linear()).angle() * 180 / M_PI;
+}
+
+// matchClusters over the workload `repeats` times: the last result and the wall
+// and CPU ms of every run.
+struct TimedMatch {
+    MatchResult result;
+    std::vector<double> wall_ms, cpu_ms;
+};
+inline TimedMatch timedMatch(const Workload& w, const MatchingParams& params, int repeats) {
+    TimedMatch out;
+    for (int k = 0; k < repeats; ++k) {
+        const auto start = Clock::now();
+        const double cpu0 = processCpuMs();
+        out.result = matchClusters(w.scene.map, w.scene.clusters, w.templates, params);
+        out.wall_ms.push_back(msSince(start));
+        out.cpu_ms.push_back(processCpuMs() - cpu0);
+    }
+    return out;
 }
 
 }  // namespace pickcell::bench

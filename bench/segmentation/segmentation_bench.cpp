@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/bench_json.h"
+#include "common/bench_timing.h"
 #include "core/cloud_io.h"
 #include "segmentation/clustering.h"
 #include "segmentation/segment.h"
@@ -27,10 +28,7 @@ double threadCpuMs() {
     return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-double median(std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-}
+using bench::median;
 
 // Median wall-clock ms of f over the runs; *cpu_ms gets the median thread CPU ms,
 // which a machine shared with other jobs inflates less than wall time.
