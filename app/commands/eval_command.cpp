@@ -42,6 +42,25 @@ std::vector<std::string> splitList(const std::string& list) {
     return out;
 }
 
+// -v: every matched cluster's outcome and every pick against the truth.
+void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
+    for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
+        const ClusterMatch& cm = cycle.matching.clusters[m];
+        const SegmentedCluster& sc =
+            cycle.segmentation.clusters[static_cast<std::size_t>(cycle.selected[m])];
+        const int part = majorityPart(truth, sc.cells);
+        double best_of = 0.0;
+        for (const TemplateScore& ts : cm.scores) best_of = std::max(best_of, ts.overlap_percent);
+        spdlog::debug("  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
+                      part < 0 ? "(none)" : truth.parts[part].name, cm.reason, best_of);
+    }
+    for (const JudgedPick& c : judgePicks(cycle, truth, EvaluationParams{})) {
+        spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
+                      c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm, c.error_deg,
+                      c.false_reason);
+    }
+}
+
 }  // namespace
 
 Command addEvalCommand(CLI::App& app) {
@@ -54,7 +73,6 @@ Command addEvalCommand(CLI::App& app) {
         bool camera_path = false;
         std::string address = "127.0.0.1";
         std::string config, out = "eval-out", json, templates;
-        bool keep_failures = true;
     };
     auto opt = std::make_shared<Options>();
     Command cmd;
@@ -143,23 +161,7 @@ Command addEvalCommand(CLI::App& app) {
                 score.cycle_ms,
                 cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
             std::fflush(stdout);
-            for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
-                const ClusterMatch& cm = cycle.matching.clusters[m];
-                const SegmentedCluster& sc =
-                    cycle.segmentation.clusters[static_cast<std::size_t>(cycle.selected[m])];
-                const int part = majorityPart(rendered.truth, sc.cells);
-                double best_of = 0.0;
-                for (const TemplateScore& ts : cm.scores)
-                    best_of = std::max(best_of, ts.overlap_percent);
-                spdlog::debug(
-                    "  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
-                    part < 0 ? "(none)" : rendered.truth.parts[part].name, cm.reason, best_of);
-            }
-            for (const JudgedPick& c : judgePicks(cycle, rendered.truth, EvaluationParams{})) {
-                spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
-                              c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm,
-                              c.error_deg, c.false_reason);
-            }
+            if (spdlog::should_log(spdlog::level::debug)) logSceneDetail(cycle, rendered.truth);
             // A scene with a false pick is kept, to be replayed and looked at.
             if (!score.false_picks.empty() || !cycle.ok) {
                 const fs::path dir = out / "failures" / ("seed-" + std::to_string(seed));
