@@ -107,6 +107,7 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     const std::vector<uint32_t> edge = boundaryCells(t.map, rng);
     const std::size_t n_edge = std::min<std::size_t>(
         edge.size(), static_cast<std::size_t>(params.fine_boundary_fraction * params.fine_points));
+    p.fine_outline = static_cast<int>(n_edge);
     for (std::size_t i = 0; i < n_edge; ++i) {
         const Point3f& q = t.map[edge[i]];
         p.fine.push_back(Eigen::Vector3d(q.x, q.y, q.z) - p.centroid);
@@ -229,6 +230,7 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
     fine_opt.translation_tol_mm = params.icp_translation_tol_mm;
     fine_opt.rotation_tol_rad = params.icp_rotation_tol_deg * M_PI / 180.0;
     if (t.symmetry.kind == Symmetry::Kind::kContinuous) fine_opt.free_axis = t.symmetry.axis;
+    if (params.fine_outline) fine_opt.outline_points = t.fine_outline;
     const IcpSummary fine = alignIcp(t.fine, cluster, best.pose, fine_opt);
     out.iterations = fine.iterations;
     out.converged = fine.converged;

@@ -23,6 +23,7 @@ struct PreparedTemplate {
     // Centred (p - centroid) subsets, nested prefixes of one seeded shuffle:
     // a uniform sample of a uniformly sampled surface, the same every run.
     std::vector<Eigen::Vector3d> coarse, coarse_icp, fine;
+    int fine_outline = 0;  // the first fine points lie on the footprint's outline
     Symmetry symmetry;
     double min_overlap_percent = 70.0;  // the template's OF threshold
     double footprint_mm2 = 0.0;         // area of its organised cells (0: unknown, no map grid)

@@ -15,6 +15,11 @@ namespace {
 // +-kStepWindow window, if closer than the surface below: the pull across the
 // unseen step wall that constrains x, y and yaw of flat, stepped parts.
 constexpr int kStepWindow = 3;
+// A template outline point inside the cluster's footprint is held to the
+// cluster's outline if that is at most this many cells away; deeper inside it
+// is an outline the scene does not have (e.g. a shadow edge of the template
+// scan), and pulling it would be a bias.
+constexpr float kOutlineReachCells = 2.0f;
 
 // Half extent of a grid cell along the unit direction u (support function of
 // the dx x dy rectangle).
@@ -98,6 +103,35 @@ bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, Corres
     return true;
 }
 
+// The outline partner of a template outline point p' inside the footprint:
+// the border of the nearest outside cell, facing p', along the grid (xy)
+// direction u from p' to that cell. r = u^T (p' - b) < 0 inside: the point is
+// drawn to the outline from inside as the off-footprint pull draws it from
+// outside, and both vanish on the outline.
+bool outlinePartner(const ClusterView& v, const Eigen::Vector3d& p, Correspondence& c) {
+    const Eigen::Vector2d uv = v.projection.project(p);
+    if (!uv.allFinite()) return false;
+    const int col = static_cast<int>(std::floor(uv.x() + 0.5)) - v.col0;
+    const int row = static_cast<int>(std::floor(uv.y() + 0.5)) - v.row0;
+    if (row < 0 || col < 0 || row >= v.rows || col >= v.cols) return false;
+    const int i = row * v.cols + col;
+    if (!v.valid(i) || v.outside_cells[i] > kOutlineReachCells) return false;
+    const int j = v.nearest_outside[i];
+    if (j < 0) return false;
+    // The outside cell's centre in mm: the inverse of the grid projection
+    // (orthographic; a pinhole cloud has no footprint outline to hold to).
+    if (v.projection.pinhole) return false;
+    const Eigen::Vector2d o((j % v.cols + v.col0 - v.projection.bx) / v.projection.ax,
+                            (j / v.cols + v.row0 - v.projection.by) / v.projection.ay);
+    Eigen::Vector2d d = o - p.head<2>();
+    const double n = d.norm();
+    if (n < 1e-9) return false;
+    c.u = Eigen::Vector3d(d.x() / n, d.y() / n, 0.0);
+    const Eigen::Vector3d centre(o.x(), o.y(), p.z());
+    c.b = centre - halfExtent(v, c.u) * c.u;
+    return true;
+}
+
 }  // namespace
 
 bool IcpOptions::IsValid(std::string* error) const {
@@ -107,16 +141,18 @@ bool IcpOptions::IsValid(std::string* error) const {
     if (!(gate_shrink > 0.0 && gate_shrink <= 1.0)) e = "gate_shrink outside (0, 1]";
     if (solver_iterations < 1) e = "solver_iterations < 1";
     if (min_correspondences < 6) e = "min_correspondences < 6 (a pose has 6 dof)";
+    if (outline_points < 0) e = "outline_points < 0";
     if (error) *error = e;
     return e.empty();
 }
 
 int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
               const CentredPose& pose, double gate_mm, double score_scale_mm,
-              std::vector<Correspondence>& corr, double* score) {
+              std::vector<Correspondence>& corr, double* score, int outline_points) {
     const Eigen::Matrix3d R = pose.q.toRotationMatrix();
     const double scale = 0.5 * gate_mm;
-    corr.resize(a.size());
+    const std::size_t n_outline = std::min<std::size_t>(std::max(outline_points, 0), a.size());
+    corr.resize(a.size() + n_outline);
     int accepted = 0;
     double sum = 0.0;
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -131,6 +167,16 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
         if (std::abs(e) > gate_mm) continue;
         c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));  // sqrt of the Cauchy weight
         ++accepted;
+    }
+    for (std::size_t i = 0; i < n_outline; ++i) {
+        Correspondence& c = corr[a.size() + i];
+        c.a = a[i];
+        c.s = 0.0;
+        const Eigen::Vector3d p = R * a[i] + pose.t;
+        if (!outlinePartner(cluster, p, c)) continue;
+        const double e = c.u.dot(p - c.b);
+        if (std::abs(e) > gate_mm) continue;
+        c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));
     }
     if (score) *score = a.empty() ? 0.0 : sum / a.size();
     return accepted;
@@ -148,7 +194,7 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
     std::vector<Correspondence> corr;
     double x_q[4] = {initial.q.x(), initial.q.y(), initial.q.z(), initial.q.w()};
     double x_t[3] = {initial.t.x(), initial.t.y(), initial.t.z()};
-    corr.resize(a.size());
+    corr.resize(a.size() + std::min<std::size_t>(options.outline_points, a.size()));
     ceres::Problem problem;
     problem.AddParameterBlock(x_q, 4, new ceres::EigenQuaternionManifold);
     problem.AddParameterBlock(x_t, 3);
@@ -168,7 +214,8 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
             std::max(options.gate_end_mm, options.gate_start_mm * std::pow(options.gate_shrink, k));
         const CentredPose before{Eigen::Quaterniond(x_q[3], x_q[0], x_q[1], x_q[2]),
                                  Eigen::Vector3d(x_t[0], x_t[1], x_t[2])};
-        if (associate(a, cluster, before, gate, options.gate_end_mm / 2, corr) <
+        if (associate(a, cluster, before, gate, options.gate_end_mm / 2, corr, nullptr,
+                      options.outline_points) <
             options.min_correspondences) {
             out.message = "too few correspondences";
             out.iterations = k + 1;
@@ -200,7 +247,8 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
     out.pose.q = Eigen::Quaterniond(x_q[3], x_q[0], x_q[1], x_q[2]).normalized();
     out.pose.t = Eigen::Vector3d(x_t[0], x_t[1], x_t[2]);
     out.gate_mm = gate;
-    out.inliers = associate(a, cluster, out.pose, gate, options.gate_end_mm / 2, corr, &out.score);
+    out.inliers = associate(a, cluster, out.pose, gate, options.gate_end_mm / 2, corr, &out.score,
+                            options.outline_points);
     double ss = 0.0;
     for (const Correspondence& c : corr) {
         if (c.s > 0.0) ss += std::pow(c.u.dot(out.pose.q * c.a + out.pose.t - c.b), 2);

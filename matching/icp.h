@@ -30,6 +30,11 @@ struct IcpOptions {
     // Continuous symmetry axis (template frame), or zero: the rotation about it
     // is unobservable, so it is left out of the convergence test.
     Eigen::Vector3d free_axis = Eigen::Vector3d::Zero();
+    // The first outline_points points of the template lie on its footprint's
+    // outline: besides their surface residual they are held to the cluster's
+    // outline from inside too (icp.cpp), so that the footprints cannot slide
+    // within each other's slack.
+    int outline_points = 0;
 
     bool IsValid(std::string* error) const;
 };
@@ -48,12 +53,15 @@ struct IcpSummary {
     std::string message = "alignIcp was not called";
 };
 
-// One association of every point at `pose`: fills corr (same size as a) and
-// returns the number accepted (|r| <= gate). Weights: Cauchy IRLS with scale
-// gate / 2, so the loss tightens as the gate shrinks. `score` as in IcpSummary.
+// One association of every point at `pose`: fills corr (a.size() +
+// outline_points entries: one per point, then the inner outline residual of
+// each outline point) and returns the number accepted (|r| <= gate). Weights:
+// Cauchy IRLS with scale gate / 2, so the loss tightens as the gate shrinks.
+// `score` as in IcpSummary.
 int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
               const CentredPose& pose, double gate_mm, double score_scale_mm,
-              std::vector<Correspondence>& corr, double* score = nullptr);
+              std::vector<Correspondence>& corr, double* score = nullptr,
+              int outline_points = 0);
 
 IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
                     const CentredPose& initial, const IcpOptions& options);

@@ -41,6 +41,9 @@ struct MatchingParams {
     // --- fine alignment (point-to-plane ICP, Ceres) ---
     int fine_points = 1500;                // template points used by the fine ICP
     double fine_boundary_fraction = 0.25;  // share of them on the footprint boundary
+    // Hold those boundary points to the cluster's outline from inside too
+    // (two-sided outline term, icp.cpp), not only pull them in from outside.
+    bool fine_outline = true;
     int icp_max_iterations = 20;           // association + solve rounds
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
     double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
@@ -91,6 +94,8 @@ struct MatchingParams {
         v.number("fine_boundary_fraction", fine_boundary_fraction,
                  "share of the fine points taken on the template's footprint boundary", 0.0, 1.0,
                  "");
+        v.flag("fine_outline", fine_outline,
+               "hold the boundary points to the cluster's outline from inside as well as outside");
         v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,
                  "");
         v.number("icp_distance_start_mm", icp_distance_start_mm,
