@@ -158,24 +158,15 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     v.nearest.resize(v.points.size());
     for (int i = 0; i < v.rows * v.cols; ++i) v.nearest[i] = cell_of_label[lab[i]];
 
-    // The same transform from the other side: for every cluster cell the
-    // nearest cell outside it (the outline partner of a template outline point
-    // that falls inside the footprint, icp.cpp).
-    cv::Mat inside = 1 - outside;
-    cv::distanceTransform(inside, dist, labels, cv::DIST_L2, cv::DIST_MASK_5,
-                          cv::DIST_LABEL_PIXEL);
-    std::fill(cell_of_label.begin(), cell_of_label.end(), -1);
-    lab = labels.ptr<int32_t>();
+    // Signed outline distance: each side's distance to the nearest cell of the
+    // other, less half a cell (the outline runs along the cells' borders).
+    cv::Mat inside = 1 - outside, dist_in;
+    cv::distanceTransform(inside, dist_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    v.outline_distance.resize(v.points.size());
+    const float* d_out = dist.ptr<float>();  // outside cells: distance to the cluster
+    const float* d_in = dist_in.ptr<float>();
     for (int i = 0; i < v.rows * v.cols; ++i) {
-        if (!v.valid(i)) cell_of_label[lab[i]] = i;
-    }
-    v.nearest_outside.assign(v.points.size(), -1);
-    v.outside_cells.assign(v.points.size(), std::numeric_limits<float>::infinity());
-    const float* d = dist.ptr<float>();
-    for (int i = 0; i < v.rows * v.cols; ++i) {
-        if (!v.valid(i)) continue;
-        v.nearest_outside[i] = cell_of_label[lab[i]];
-        v.outside_cells[i] = d[i];
+        v.outline_distance[i] = v.valid(i) ? 0.5f - d_in[i] : d_out[i] - 0.5f;
     }
     v.ok = true;
     return v;

@@ -37,10 +37,11 @@ struct ClusterView {
     std::vector<Eigen::Vector3f> points;         // rows * cols, NaN outside the cluster
     std::vector<Eigen::Vector3f> normals;        // unit, NaN where no plane could be fitted
     std::vector<int32_t> nearest;                // window index of the nearest cluster cell
-    // For cluster cells: window index of the nearest cell outside the cluster,
-    // and its distance in cells (the outline seen from inside); -1 / inf elsewhere.
-    std::vector<int32_t> nearest_outside;
-    std::vector<float> outside_cells;
+    // Signed distance to the footprint's outline, in cells, per window cell:
+    // negative inside, positive outside, zero on the cells' borders (centre of
+    // a last cell: -0.5). Interpolated bilinearly, it places an outline in the
+    // plane to a fraction of a cell (icp.cpp).
+    std::vector<float> outline_distance;
     GridProjection projection;
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();

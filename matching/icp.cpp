@@ -15,10 +15,10 @@ namespace {
 // +-kStepWindow window, if closer than the surface below: the pull across the
 // unseen step wall that constrains x, y and yaw of flat, stepped parts.
 constexpr int kStepWindow = 3;
-// A template outline point inside the cluster's footprint is held to the
-// cluster's outline if that is at most this many cells away; deeper inside it
-// is an outline the scene does not have (e.g. a shadow edge of the template
-// scan), and pulling it would be a bias.
+// A template outline point is held to the cluster's outline if that is at
+// most this many cells away; farther, it is an outline the scene does not
+// have there (e.g. a shadow edge of the template scan), and pulling it would
+// be a bias (outside, the footprint pull of partner() still draws it in).
 constexpr float kOutlineReachCells = 2.0f;
 
 // Half extent of a grid cell along the unit direction u (support function of
@@ -50,8 +50,8 @@ bool acrossStep(const ClusterView& v, const Eigen::Vector3d& p, int rc, int cc, 
     return true;
 }
 
-bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, Correspondence& c,
-             bool& on_surface) {
+bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, bool outline_point,
+             Correspondence& c, bool& on_surface) {
     const Eigen::Vector2d uv = v.projection.project(p);
     if (!uv.allFinite()) return false;
     // floor(x + 0.5): std::lround is a library call and showed in the profile.
@@ -86,7 +86,13 @@ bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, Corres
             return true;
         }
     }
-    // Off the footprint. The surface ends half a cell beyond the last cell
+    // Off the footprint. An outline point near the outline is held by its
+    // outline residual alone (outlinePartner), which continues this pull
+    // inside the footprint without the jump of a nearest-cell partner.
+    if (outline_point && rc == row && cc == col &&
+        std::abs(v.outline_distance[centre] + 0.5f) <= kOutlineReachCells)
+        return false;
+    // The surface ends half a cell beyond the last cell
     // centre, so the partner is that cell's border along u, not its centre:
     // b = centre + h(u) u with h(u) = (|u_x| dx + |u_y| dy) / 2 the half extent
     // of the cell along u. The residual then grows from 0 where the point
@@ -103,32 +109,34 @@ bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, Corres
     return true;
 }
 
-// The outline partner of a template outline point p' inside the footprint:
-// the border of the nearest outside cell, facing p', along the grid (xy)
-// direction u from p' to that cell. r = u^T (p' - b) < 0 inside: the point is
-// drawn to the outline from inside as the off-footprint pull draws it from
-// outside, and both vanish on the outline.
+// The outline residual of a template outline point p': the cluster's signed
+// outline distance f (bilinear in the window, cells) at p''s projection, plus
+// half a cell, because outline points are centres of the template's last
+// cells and belong half a cell inside the outline. Linearised at p' as
+// u^T (p - b), u the unit gradient of f in the plane and b = p' - u (f + 1/2)
+// cell_mm, it is one more correspondence of (1) in icp_cost.h, renewed every
+// round like the others. It holds the outline from both sides, to a fraction
+// of a cell: a flat top fixes z, roll and pitch, and only this fixes x, y, yaw.
 bool outlinePartner(const ClusterView& v, const Eigen::Vector3d& p, Correspondence& c) {
+    if (v.projection.pinhole) return false;  // a camera cloud has no footprint outline
     const Eigen::Vector2d uv = v.projection.project(p);
     if (!uv.allFinite()) return false;
-    const int col = static_cast<int>(std::floor(uv.x() + 0.5)) - v.col0;
-    const int row = static_cast<int>(std::floor(uv.y() + 0.5)) - v.row0;
-    if (row < 0 || col < 0 || row >= v.rows || col >= v.cols) return false;
-    const int i = row * v.cols + col;
-    if (!v.valid(i) || v.outside_cells[i] > kOutlineReachCells) return false;
-    const int j = v.nearest_outside[i];
-    if (j < 0) return false;
-    // The outside cell's centre in mm: the inverse of the grid projection
-    // (orthographic; a pinhole cloud has no footprint outline to hold to).
-    if (v.projection.pinhole) return false;
-    const Eigen::Vector2d o((j % v.cols + v.col0 - v.projection.bx) / v.projection.ax,
-                            (j / v.cols + v.row0 - v.projection.by) / v.projection.ay);
-    Eigen::Vector2d d = o - p.head<2>();
-    const double n = d.norm();
+    const double x = uv.x() - v.col0, y = uv.y() - v.row0;
+    const int c0 = static_cast<int>(std::floor(x)), r0 = static_cast<int>(std::floor(y));
+    if (r0 < 0 || c0 < 0 || r0 + 1 >= v.rows || c0 + 1 >= v.cols) return false;
+    const double fx = x - c0, fy = y - r0;
+    const float* f = v.outline_distance.data() + r0 * v.cols + c0;
+    const double f00 = f[0], f01 = f[1], f10 = f[v.cols], f11 = f[v.cols + 1];
+    const double value = (1 - fy) * ((1 - fx) * f00 + fx * f01) + fy * ((1 - fx) * f10 + fx * f11);
+    if (std::abs(value + 0.5) > kOutlineReachCells) return false;
+    // Gradient in cells per cell, then per mm through the grid's slopes.
+    const double gc = (1 - fy) * (f01 - f00) + fy * (f11 - f10);
+    const double gr = (1 - fx) * (f10 - f00) + fx * (f11 - f01);
+    const Eigen::Vector2d g(gc * v.projection.ax, gr * v.projection.ay);  // cells per mm
+    const double n = g.norm();
     if (n < 1e-9) return false;
-    c.u = Eigen::Vector3d(d.x() / n, d.y() / n, 0.0);
-    const Eigen::Vector3d centre(o.x(), o.y(), p.z());
-    c.b = centre - halfExtent(v, c.u) * c.u;
+    c.u = Eigen::Vector3d(g.x() / n, g.y() / n, 0.0);
+    c.b = p - c.u * ((value + 0.5) / n);
     return true;
 }
 
@@ -161,7 +169,7 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
         c.s = 0.0;
         const Eigen::Vector3d p = R * a[i] + pose.t;
         bool on_surface = false;
-        if (!partner(cluster, p, gate_mm, c, on_surface)) continue;
+        if (!partner(cluster, p, gate_mm, i < n_outline, c, on_surface)) continue;
         const double e = c.u.dot(p - c.b);
         if (on_surface) sum += 1.0 / (1.0 + (e * e) / (score_scale_mm * score_scale_mm));
         if (std::abs(e) > gate_mm) continue;

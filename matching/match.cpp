@@ -48,19 +48,26 @@ bool nearEdge(const RangeMap& scene, const CellIndices& cells, int margin) {
     return false;
 }
 
-// Selection rule of method.md §4 for one cluster.
+// Selection rule of method.md §4 for one cluster, and one rule beyond it: a
+// template whose aligned footprint the sensor saw through (cover_check.h) is
+// no candidate, whatever its OF and EF.
 void rank(ClusterMatch& m, const std::vector<Template>& templates, const MatchingParams& params) {
     int best = -1;
     for (TemplateScore& s : m.scores) {
         const Template& t = templates[s.template_index];
-        s.candidate = s.usable && s.overlap_percent >=
-                                      t.min_overlap_percent.value_or(params.min_overlap_percent);
+        s.candidate = s.usable && !s.contradicted &&
+                      s.overlap_percent >=
+                          t.min_overlap_percent.value_or(params.min_overlap_percent);
         if (s.candidate && (best < 0 || s.error_mm < m.scores[best].error_mm)) {
             best = s.template_index;
         }
     }
     if (best < 0) {
-        m.reason = "no template reaches the overlap threshold";
+        const bool contradicted = std::any_of(m.scores.begin(), m.scores.end(),
+                                              [](const TemplateScore& s) { return s.contradicted; });
+        m.reason = contradicted ? "no template reaches the overlap threshold uncontradicted "
+                                  "(the sensor saw through an aligned template)"
+                                : "no template reaches the overlap threshold";
         return;
     }
     const double max_ef = templates[best].max_error_mm.value_or(params.max_error_mm);
@@ -117,15 +124,23 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             s.error_mm = a.disparity.error_mm;
             s.T_world_part = a.T_world_part;
             s.message = a.message;
+            const double of_min =
+                templates[t].min_overlap_percent.value_or(params.min_overlap_percent);
+            if (s.usable && s.overlap_percent >= of_min) {
+                s.cover = checkCover(scene, views[c], prepared[t].points, s.T_world_part,
+                                     params.cover_margin_mm);
+                s.contradicted = s.cover.seen_through_cells >
+                                 0.01 * params.max_seen_through_percent * s.cover.footprint_cells;
+            }
             m.scores.push_back(s);
         }
         rank(m, templates, params);
         if (!m.assigned) continue;
         const int t = m.pick.template_index;
         m.pick = makePick(c, t, templates[t], m.scores[t], views[c]);
-        const CoverCheck cover = checkCover(scene, views[c], prepared[t].points,
-                                            m.scores[t].T_world_part, params.cover_margin_mm);
+        const CoverCheck& cover = m.scores[t].cover;
         m.pick.covered_cells = cover.covered_cells;
+        m.pick.seen_through_cells = cover.seen_through_cells;
         m.covered = cover.covered_cells > params.max_covered_cells;
         m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
         m.at_edge = nearEdge(scene, clusters[c], params.edge_margin_cells);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/range_map.h"
+#include "matching/cover_check.h"
 #include "matching/disparity.h"
 #include "matching/matching_params.h"
 #include "templates/template.h"
@@ -20,7 +21,11 @@ struct TemplateScore {
     int template_index = -1;
     bool usable = false;     // the ICP produced a pose
     bool converged = false;  // ... and met its tolerances
-    bool candidate = false;  // in M: usable and OF >= its threshold
+    bool candidate = false;  // in M: usable, OF >= its threshold and not contradicted
+    // The sensor saw a surface farther than the aligned template over more
+    // than max_seen_through_percent of its footprint: the part cannot be there.
+    bool contradicted = false;
+    CoverCheck cover;  // of the aligned template (computed for OF >= threshold only)
     int iterations = 0;
     double overlap_percent = 0.0;                               // OF, %
     double error_mm = std::numeric_limits<double>::infinity();  // EF, mm
@@ -41,6 +46,7 @@ struct Pick {
     double overlap_percent = 0.0, error_mm = 0.0;
     double top_z_mm = 0.0;  // highest point of the cluster, for "topmost first"
     int covered_cells = 0;  // of the aligned template under another surface (cover_check.h)
+    int seen_through_cells = 0;  // of the aligned template over a surface seen below it (ditto)
 };
 
 struct ClusterMatch {

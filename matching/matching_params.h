@@ -20,6 +20,11 @@ struct MatchingParams {
     // is covered: no pick.
     double cover_margin_mm = 1.0;
     int max_covered_cells = 2;
+    // An aligned template over whose footprint the sensor saw a surface
+    // farther away (by cover_margin_mm) in more than this share of its cells
+    // cannot be where it is aligned (the sensor would have seen it): no
+    // candidate. Right poses: <= 1.1 % (100 scenes); wrong parts: >= 5.7 %.
+    double max_seen_through_percent = 2.0;
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -70,6 +75,10 @@ struct MatchingParams {
         v.number("max_covered_cells", max_covered_cells,
                  "covered cells of the aligned template above which a cluster is not picked", 0,
                  1000000, "cells");
+        v.number("max_seen_through_percent", max_seen_through_percent,
+                 "an aligned template the sensor saw through in more of its footprint is no "
+                 "candidate",
+                 0.0, 100.0, "%");
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");

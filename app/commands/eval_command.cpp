@@ -54,9 +54,14 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
         spdlog::debug("  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
                       part < 0 ? "(none)" : truth.parts[part].name, cm.reason, best_of);
     }
-    for (const JudgedPick& c : judgePicks(cycle, truth, EvaluationParams{})) {
-        spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg {}", c.pick_id,
-                      c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm, c.error_deg,
+    const std::vector<JudgedPick> judged = judgePicks(cycle, truth, EvaluationParams{});
+    for (std::size_t i = 0; i < judged.size(); ++i) {
+        const JudgedPick& c = judged[i];
+        const Pick& p = cycle.matching.picks[i];
+        spdlog::debug("  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg, OF {:.1f}, EF {:.3f}, "
+                      "covered {} through {} {}",
+                      c.pick_id, c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm,
+                      c.error_deg, p.overlap_percent, p.error_mm, p.covered_cells, p.seen_through_cells,
                       c.false_reason);
     }
 }
