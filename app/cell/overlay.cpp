@@ -93,10 +93,17 @@ cv::Mat renderOverlay(const RangeMap& map, const std::vector<OverlayCluster>& cl
         cv::putText(out, label, po + cv::Point2d(6 * thick, -6 * thick), cv::FONT_HERSHEY_SIMPLEX,
                     0.6 * thick, cv::Scalar(0, 255, 255), thick, cv::LINE_AA);
     }
-    const char* legend =
-        "colour: picked  red hatch: occluded  grey: unassigned  axes x/y/z = r/g/b";
-    cv::putText(out, legend, cv::Point(8, out.rows - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45 * thick,
-                cv::Scalar(255, 255, 255), thick, cv::LINE_AA);
+    // kOccluded stands for every reason but "unassigned" that a cluster gives no
+    // pick (pick_cycle.cpp), so the legend names them all.
+    const char* legend[] = {
+        "red hatch: no pick (occluded, covered, at the edge, same part as another)",
+        "colour: picked  grey: unassigned  axes x/y/z = r/g/b"};
+    const int line = static_cast<int>(22 * thick);
+    for (int k = 0; k < 2; ++k) {
+        cv::putText(out, legend[k], cv::Point(8, out.rows - 10 - (1 - k) * line),
+                    cv::FONT_HERSHEY_SIMPLEX, 0.45 * thick, cv::Scalar(255, 255, 255), thick,
+                    cv::LINE_AA);
+    }
     return out;
 }
 

@@ -1,8 +1,10 @@
 #pragma once
 // overlay.png: what the cell saw and what it decided, for the operator.
-// The range map as a height image; selected clusters in colour, occluded
-// clusters hatched in red, unassigned clusters outlined in grey; every pick
-// numbered with its x (red), y (green) and z (blue) axes drawn in the image.
+// The range map as a height image; picked clusters in colour, clusters that
+// give no pick hatched in red (occluded by another cluster, covered by another
+// surface, at the scan's edge, or the same part as another cluster: kOccluded),
+// unassigned clusters tinted grey; every pick numbered with its x (red), y
+// (green) and z (blue) axes drawn in the image.
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -13,6 +15,7 @@ namespace pickcell {
 
 struct OverlayCluster {
     CellIndices cells;
+    // kOccluded: no pick for any reason but "unassigned" (see above).
     enum class State { kPicked, kUnassigned, kOccluded } state = State::kUnassigned;
 };
 

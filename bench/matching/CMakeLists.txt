@@ -16,3 +16,9 @@ add_executable(recognition_bench recognition_bench.cpp)
 target_include_directories(recognition_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/matching)
 target_link_libraries(recognition_bench PRIVATE pickcell_matching nlohmann_json::nlohmann_json
     ${OpenCV_LIBS})
+
+# Recognition in clutter: pickcell's pick cycle against the same PPF3DDetector on
+# whole simulated piles (the scenes of `pickcell eval`), judged against their truth.
+add_executable(clutter_recognition_bench clutter_recognition_bench.cpp)
+target_link_libraries(clutter_recognition_bench PRIVATE pickcell_cell nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS})

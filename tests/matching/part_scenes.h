@@ -74,14 +74,16 @@ inline Part wedge() {
             16.0, "none"};
 }
 
-// A part no template describes.
+// A square pyramid (16 x 16 mm base, 2 to 10 mm high): square and |x|, |y|
+// symmetric, so a quarter turn about z gives the same surface (c4 about z).
+// match_sim_test uses it as the part no template describes.
 inline Part pyramid() {
     return {"pyramid",
             [](double x, double y) {
                 const double d = 8 - std::max(std::abs(x), std::abs(y));
                 return d < 0 ? kNaN : 1.0 * d + 2.0;
             },
-            12.0, "none"};
+            12.0, "c4:z"};
 }
 
 struct Placed {
