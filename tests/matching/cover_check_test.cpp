@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "matching/cluster_view.h"
+#include "matching/match.h"
 
 namespace pickcell {
 namespace {
@@ -88,6 +89,60 @@ TEST(CoverCheck, SurfacesWithinTheMarginAreNotCovers) {
     const CellIndices cluster = visiblePart(s, 20, 25, 20, 40);
     EXPECT_EQ(s.check(cluster, 1.0).covered_cells, 0);
     EXPECT_EQ(s.check(cluster, 0.5).covered_cells, 100);
+}
+
+// Seen-through cells: where the sensor saw a surface below the aligned template.
+TEST(CoverCheck, CountsCellsWhereTheSensorSawBelowTheTemplate) {
+    SquareScene s;
+    s.lay(20, 40, 40, 50, 0.0f);  // plate, seen beside the part
+    const Eigen::Isometry3d shifted(Eigen::Translation3d(5 * kCell, 0, 0));
+    const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+    const CoverCheck c = checkCover(s.map, view, s.template_points, shifted, 1.0);
+    EXPECT_EQ(c.seen_through_cells, 100);  // 20 rows x 5 columns over the plate
+    EXPECT_EQ(checkCover(s.map, view, s.template_points, Eigen::Isometry3d::Identity(), 1.0)
+                  .seen_through_cells,
+              0);
+    // Over cells with no data (a shadow) nothing is seen through.
+    SquareScene dark;
+    const ClusterView dark_view = makeClusterView(dark.map, dark.part, MatchingParams{});
+    EXPECT_EQ(checkCover(dark.map, dark_view, dark.template_points, shifted, 1.0)
+                  .seen_through_cells,
+              0);
+}
+
+// A template larger than the part reaches the overlap threshold (OF 83 %), but
+// the sensor sees the plate under its overhang: no candidate, no pick.
+TEST(CoverCheck, ATemplateTheSensorSawThroughIsNoCandidate) {
+    SquareScene s;
+    for (int r = 0; r < 60; ++r) {
+        for (int c = 0; c < 60; ++c) {
+            if (!s.map.at(r, c).valid()) s.map.at(r, c) = {float(c * kCell), float(r * kCell), 0};
+        }
+    }
+    Template wide;  // 20 rows x 24 columns, 5 mm high
+    wide.part = "wide";
+    wide.id = 1;
+    wide.map = RangeMap(20, 24);
+    wide.map.grid = {0.0, kCell, 0.0, kCell};
+    for (int r = 0; r < 20; ++r) {
+        for (int c = 0; c < 24; ++c) wide.map.at(r, c) = {float(c * kCell), float(r * kCell), 5.0f};
+    }
+    MatchingParams params;
+    params.threads = 1;
+    params.edge_margin_cells = 0;
+    const MatchResult strict = matchClusters(s.map, {s.part}, {wide}, params);
+    ASSERT_TRUE(strict.ok) << strict.message;
+    const TemplateScore& score = strict.clusters[0].scores[0];
+    EXPECT_GE(score.overlap_percent, 70.0);
+    EXPECT_TRUE(score.contradicted);
+    EXPECT_GE(score.cover.seen_through_cells, 60);
+    EXPECT_FALSE(strict.clusters[0].assigned);
+    EXPECT_TRUE(strict.picks.empty());
+
+    params.max_seen_through_percent = 100.0;  // the rule off: the paper's selection alone
+    const MatchResult lax = matchClusters(s.map, {s.part}, {wide}, params);
+    EXPECT_TRUE(lax.clusters[0].assigned);
+    EXPECT_EQ(lax.picks.size(), 1u);
 }
 
 }  // namespace
