@@ -124,6 +124,8 @@ matching:
   cover_margin_mm: 1
   # covered cells of the aligned template above which a cluster is not picked ([0, 1000000] cells)
   max_covered_cells: 2
+  # an aligned template the sensor saw through in more of its footprint is no candidate ([0, 100] %)
+  max_seen_through_percent: 2
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
@@ -144,6 +146,8 @@ matching:
   fine_points: 1500
   # share of the fine points taken on the template's footprint boundary ([0, 1])
   fine_boundary_fraction: 0.25
+  # hold the boundary points to the cluster's outline (signed outline distance) (true | false)
+  fine_outline: true
   # association + solve rounds ([1, 1000])
   icp_max_iterations: 20
   # correspondence gate of the first ICP round ([0.01, 1000] mm)

@@ -19,7 +19,9 @@ constexpr int kStepWindow = 3;
 // most this many cells away; farther, it is an outline the scene does not
 // have there (e.g. a shadow edge of the template scan), and pulling it would
 // be a bias (outside, the footprint pull of partner() still draws it in).
-constexpr float kOutlineReachCells = 2.0f;
+// 100 scenes: a reach of 1 cell against 2 took the rotation p95 from 0.55 to
+// 0.42 deg (blobs, whose outlines are partly shadow edges, gain most).
+constexpr float kOutlineReachCells = 1.0f;
 
 // Half extent of a grid cell along the unit direction u (support function of
 // the dx x dy rectangle).

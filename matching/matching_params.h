@@ -46,8 +46,8 @@ struct MatchingParams {
     // --- fine alignment (point-to-plane ICP, Ceres) ---
     int fine_points = 1500;                // template points used by the fine ICP
     double fine_boundary_fraction = 0.25;  // share of them on the footprint boundary
-    // Hold those boundary points to the cluster's outline from inside too
-    // (two-sided outline term, icp.cpp), not only pull them in from outside.
+    // Hold those boundary points to the cluster's outline (a residual on its
+    // signed outline distance, icp.cpp): flat tops get x, y and yaw from it.
     bool fine_outline = true;
     int icp_max_iterations = 20;           // association + solve rounds
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
@@ -104,7 +104,7 @@ struct MatchingParams {
                  "share of the fine points taken on the template's footprint boundary", 0.0, 1.0,
                  "");
         v.flag("fine_outline", fine_outline,
-               "hold the boundary points to the cluster's outline from inside as well as outside");
+               "hold the boundary points to the cluster's outline (signed outline distance)");
         v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,
                  "");
         v.number("icp_distance_start_mm", icp_distance_start_mm,

@@ -50,8 +50,14 @@ Errors alignAtYaws(bool outline) {
     Errors e;
     for (int k = 0; k < 8; ++k) {
         const test::Placed placed{0, test::pose(yaw(rng), 20 + jitter(rng), 20 + jitter(rng))};
-        const test::Scene scene =
-            test::render({part}, {placed}, 200, 267, 0.0, 0.0, sensor, 100 + k);
+        test::Scene scene = test::render({part}, {placed}, 200, 267, 0.0, 0.0, sensor, 100 + k);
+        // The plate around it, seen: the outline is a seen edge all round.
+        for (int r = 0; r < scene.map.rows(); ++r) {
+            for (int c = 0; c < scene.map.cols(); ++c) {
+                Point3f& p = scene.map.at(r, c);
+                if (!p.valid()) p = {float(c * sensor.x_spacing), float(r * sensor.y_spacing), 0};
+            }
+        }
         const MatchResult m = matchClusters(scene.map, scene.clusters, {tmpl}, params);
         EXPECT_TRUE(m.ok) << m.message;
         if (m.picks.size() != 1) {
