@@ -126,6 +126,8 @@ matching:
   max_covered_cells: 2
   # an aligned template the sensor saw through in more of its footprint is no candidate ([0, 100] %)
   max_seen_through_percent: 2
+  # a part the sensor saw nothing of in more of its aligned footprint may be covered: no pick ([0, 100] %)
+  max_unseen_percent: 20
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)

@@ -52,7 +52,10 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     };
     for (const auto& [i, h] : top) {
         const Point3f& s = scene[i];
-        if (!s.valid()) continue;
+        if (!s.valid()) {
+            ++out.unseen_cells;
+            continue;
+        }
         const int row = scene.rowOf(i), col = scene.colOf(i);
         if (up * s.z < h - margin_mm && onSurface(scene, row, col)) ++out.seen_through_cells;
         if (!foreign(row, col)) continue;  // the part itself

@@ -18,9 +18,10 @@
 namespace pickcell {
 
 struct CoverCheck {
-    int footprint_cells = 0;  // scene cells the aligned template covers
-    int covered_cells = 0;    // ... where another surface lies above it
+    int footprint_cells = 0;     // scene cells the aligned template covers
+    int covered_cells = 0;       // ... where another surface lies above it
     int seen_through_cells = 0;  // ... where the sensor saw a surface below it
+    int unseen_cells = 0;        // ... where the sensor saw nothing (shadow, missing data)
 };
 
 // template_points in the template frame; T_world_part places them in the scene.

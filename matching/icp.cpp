@@ -225,8 +225,7 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
         const CentredPose before{Eigen::Quaterniond(x_q[3], x_q[0], x_q[1], x_q[2]),
                                  Eigen::Vector3d(x_t[0], x_t[1], x_t[2])};
         if (associate(a, cluster, before, gate, options.gate_end_mm / 2, corr, nullptr,
-                      options.outline_points) <
-            options.min_correspondences) {
+                      options.outline_points) < options.min_correspondences) {
             out.message = "too few correspondences";
             out.iterations = k + 1;
             return out;

@@ -60,8 +60,7 @@ struct IcpSummary {
 // `score` as in IcpSummary.
 int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
               const CentredPose& pose, double gate_mm, double score_scale_mm,
-              std::vector<Correspondence>& corr, double* score = nullptr,
-              int outline_points = 0);
+              std::vector<Correspondence>& corr, double* score = nullptr, int outline_points = 0);
 
 IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
                     const CentredPose& initial, const IcpOptions& options);

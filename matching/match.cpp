@@ -55,16 +55,17 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
     int best = -1;
     for (TemplateScore& s : m.scores) {
         const Template& t = templates[s.template_index];
-        s.candidate = s.usable && !s.contradicted &&
-                      s.overlap_percent >=
-                          t.min_overlap_percent.value_or(params.min_overlap_percent);
+        s.candidate =
+            s.usable && !s.contradicted &&
+            s.overlap_percent >= t.min_overlap_percent.value_or(params.min_overlap_percent);
         if (s.candidate && (best < 0 || s.error_mm < m.scores[best].error_mm)) {
             best = s.template_index;
         }
     }
     if (best < 0) {
-        const bool contradicted = std::any_of(m.scores.begin(), m.scores.end(),
-                                              [](const TemplateScore& s) { return s.contradicted; });
+        const bool contradicted =
+            std::any_of(m.scores.begin(), m.scores.end(),
+                        [](const TemplateScore& s) { return s.contradicted; });
         m.reason = contradicted ? "no template reaches the overlap threshold uncontradicted "
                                   "(the sensor saw through an aligned template)"
                                 : "no template reaches the overlap threshold";
@@ -141,12 +142,20 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         const CoverCheck& cover = m.scores[t].cover;
         m.pick.covered_cells = cover.covered_cells;
         m.pick.seen_through_cells = cover.seen_through_cells;
-        m.covered = cover.covered_cells > params.max_covered_cells;
+        const double unseen_percent =
+            100.0 * cover.unseen_cells / std::max(1, cover.footprint_cells);
+        m.covered = cover.covered_cells > params.max_covered_cells ||
+                    unseen_percent > params.max_unseen_percent;
         m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
         m.at_edge = nearEdge(scene, clusters[c], params.edge_margin_cells);
         if (m.covered) {
-            m.reason = "covered: another surface lies over " + std::to_string(cover.covered_cells) +
-                       " of its " + std::to_string(cover.footprint_cells) + " cells";
+            m.reason = cover.covered_cells > params.max_covered_cells
+                           ? "covered: another surface lies over " +
+                                 std::to_string(cover.covered_cells) + " of its " +
+                                 std::to_string(cover.footprint_cells) + " cells"
+                           : "may be covered: the sensor saw nothing in " +
+                                 std::to_string(cover.unseen_cells) + " of its " +
+                                 std::to_string(cover.footprint_cells) + " cells";
             continue;
         }
         if (m.at_edge) {

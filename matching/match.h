@@ -44,14 +44,14 @@ struct Pick {
     double d_xy_mm = 0.0;                          // sqrt(Tx^2 + Ty^2)
     std::vector<Eigen::Isometry3d> T_world_grasp;  // each template grasp through the pose
     double overlap_percent = 0.0, error_mm = 0.0;
-    double top_z_mm = 0.0;  // highest point of the cluster, for "topmost first"
-    int covered_cells = 0;  // of the aligned template under another surface (cover_check.h)
+    double top_z_mm = 0.0;       // highest point of the cluster, for "topmost first"
+    int covered_cells = 0;       // of the aligned template under another surface (cover_check.h)
     int seen_through_cells = 0;  // of the aligned template over a surface seen below it (ditto)
 };
 
 struct ClusterMatch {
     bool assigned = false;  // identified: a template won (method.md §4)
-    bool covered = true;    // something lies over the identified part: no pick
+    bool covered = true;    // something lies (or may lie, unseen) over the identified part: no pick
     bool at_edge = true;    // the cluster touches the scan's edge (may be cut): no pick
     int same_part_as = -1;  // another cluster of the same part carries its pick
     std::string reason = "not matched";

@@ -25,6 +25,12 @@ struct MatchingParams {
     // cannot be where it is aligned (the sensor would have seen it): no
     // candidate. Right poses: <= 1.1 % (100 scenes); wrong parts: >= 5.7 %.
     double max_seen_through_percent = 2.0;
+    // A part of whose aligned footprint the sensor saw nothing (shadow, no
+    // data) in more than this share is not picked either: what hides there
+    // may lie over it (a leaning part is often seen as a shadow only). 100
+    // scenes: covered parts picked at 21-24 % unseen; right picks: 95 % of
+    // them under 10 %, 3 of 442 above 20 %.
+    double max_unseen_percent = 20.0;
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -79,6 +85,11 @@ struct MatchingParams {
                  "an aligned template the sensor saw through in more of its footprint is no "
                  "candidate",
                  0.0, 100.0, "%");
+        v.number(
+            "max_unseen_percent", max_unseen_percent,
+            "a part the sensor saw nothing of in more of its aligned footprint may be covered: "
+            "no pick",
+            0.0, 100.0, "%");
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");

@@ -105,9 +105,8 @@ TEST(CoverCheck, CountsCellsWhereTheSensorSawBelowTheTemplate) {
     // Over cells with no data (a shadow) nothing is seen through.
     SquareScene dark;
     const ClusterView dark_view = makeClusterView(dark.map, dark.part, MatchingParams{});
-    EXPECT_EQ(checkCover(dark.map, dark_view, dark.template_points, shifted, 1.0)
-                  .seen_through_cells,
-              0);
+    EXPECT_EQ(
+        checkCover(dark.map, dark_view, dark.template_points, shifted, 1.0).seen_through_cells, 0);
 }
 
 // A template larger than the part reaches the overlap threshold (OF 83 %), but
@@ -143,6 +142,42 @@ TEST(CoverCheck, ATemplateTheSensorSawThroughIsNoCandidate) {
     const MatchResult lax = matchClusters(s.map, {s.part}, {wide}, params);
     EXPECT_TRUE(lax.clusters[0].assigned);
     EXPECT_EQ(lax.picks.size(), 1u);
+}
+
+// Cells of the footprint the sensor saw nothing in: counted, and beyond
+// max_unseen_percent the part may be covered (what hides there may lie over
+// it): identified, no pick.
+TEST(CoverCheck, AMostlyUnseenPartMayBeCoveredAndIsNotPicked) {
+    SquareScene s;
+    for (int r = 20; r < 40; ++r) {
+        for (int c = 35; c < 40; ++c) s.map.at(r, c) = Point3f{};  // a shadow over 5 columns
+    }
+    const CellIndices seen = visiblePart(s, 20, 40, 35, 40);
+    const ClusterView view = makeClusterView(s.map, seen, MatchingParams{});
+    const CoverCheck c =
+        checkCover(s.map, view, s.template_points, Eigen::Isometry3d::Identity(), 1.0);
+    EXPECT_EQ(c.footprint_cells, 400);
+    EXPECT_EQ(c.unseen_cells, 100);
+    EXPECT_EQ(c.covered_cells, 0);
+
+    Template square;
+    square.part = "square";
+    square.id = 1;
+    square.map = RangeMap(20, 20);
+    square.map.grid = {0.0, kCell, 0.0, kCell};
+    for (int r = 0; r < 20; ++r) {
+        for (int k = 0; k < 20; ++k) square.map.at(r, k) = {float(k * kCell), float(r * kCell), 5};
+    }
+    MatchingParams params;
+    params.threads = 1;
+    params.edge_margin_cells = 0;
+    const MatchResult m = matchClusters(s.map, {seen}, {square}, params);  // 25 % unseen
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_TRUE(m.clusters[0].covered);
+    EXPECT_NE(m.clusters[0].reason.find("may be covered"), std::string::npos);
+    EXPECT_TRUE(m.picks.empty());
+    params.max_unseen_percent = 30.0;
+    EXPECT_EQ(matchClusters(s.map, {seen}, {square}, params).picks.size(), 1u);
 }
 
 }  // namespace

@@ -76,9 +76,10 @@ Errors alignAtYaws(bool outline) {
 TEST(OutlineTerm, FixesTheYawOfAFlatTopFromItsOutline) {
     const Errors with = alignAtYaws(true);
     const Errors without = alignAtYaws(false);
-    std::printf("flat hexagon, 8 yaws: with the outline term max %.3f deg %.3f mm, without %.3f "
-                "deg %.3f mm\n",
-                with.max_deg, with.max_mm, without.max_deg, without.max_mm);
+    std::printf(
+        "flat hexagon, 8 yaws: with the outline term max %.3f deg %.3f mm, without %.3f "
+        "deg %.3f mm\n",
+        with.max_deg, with.max_mm, without.max_deg, without.max_mm);
     EXPECT_LT(with.max_deg, 0.2);
     EXPECT_LT(with.max_mm, 0.05);
     EXPECT_LT(with.max_deg, without.max_deg);
