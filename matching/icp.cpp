@@ -258,8 +258,9 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
     out.gate_mm = gate;
     out.inliers = associate(a, cluster, out.pose, gate, options.gate_end_mm / 2, corr, &out.score,
                             options.outline_points);
-    double ss = 0.0;
-    for (const Correspondence& c : corr) {
+    double ss = 0.0;  // over the surface pairs that `inliers` counts, not the outline ones
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const Correspondence& c = corr[i];
         if (c.s > 0.0) ss += std::pow(c.u.dot(out.pose.q * c.a + out.pose.t - c.b), 2);
     }
     out.rms_mm = out.inliers > 0 ? std::sqrt(ss / out.inliers) : out.rms_mm;
