@@ -116,6 +116,8 @@ matching:
   join_tolerance_mm: 0.29999999999999999
   # EF above this never gives a pick ([0, 100] mm)
   max_error_mm: 1
+  # candidates within this EF of the lowest are a tie, broken by the higher OF (0 = the paper's rule) ([0, 10] mm)
+  ef_tie_mm: 0.02
   # worker threads, 0 = all cores ([0, 256])
   threads: 0
   # order of the picks (highest | best)

@@ -62,6 +62,18 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
             best = s.template_index;
         }
     }
+    // EF at the noise floor does not tell templates apart: any flat patch
+    // matches a flat top with the noise's RMS. Among the candidates whose EF
+    // is within ef_tie_mm of the lowest, the one that explains most of the
+    // union footprint (highest OF) wins.
+    if (best >= 0 && params.ef_tie_mm > 0.0) {
+        const double ef_best = m.scores[best].error_mm;
+        for (const TemplateScore& s : m.scores) {
+            if (s.candidate && s.error_mm <= ef_best + params.ef_tie_mm &&
+                s.overlap_percent > m.scores[best].overlap_percent)
+                best = s.template_index;
+        }
+    }
     if (best < 0) {
         const bool contradicted =
             std::any_of(m.scores.begin(), m.scores.end(),

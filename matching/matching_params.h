@@ -10,7 +10,10 @@ struct MatchingParams {
     // Scene surfaces outside the cluster within this of the aligned template
     // count as the cluster's in the disparity map (disparity.h), mm; 0 = off.
     double join_tolerance_mm = 0.3;
-    double max_error_mm = 1.0;           // EF above this: not assigned, whatever the OF, mm
+    double max_error_mm = 1.0;  // EF above this: not assigned, whatever the OF, mm
+    // Candidates whose EF is within this of the lowest are a tie (EF at the
+    // range noise floor), broken by the higher OF, mm; 0 = the paper's rule.
+    double ef_tie_mm = 0.02;
     int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
 
@@ -74,6 +77,10 @@ struct MatchingParams {
                  0.0, 10.0, "mm");
         v.number("max_error_mm", max_error_mm, "EF above this never gives a pick", 0.0, 100.0,
                  "mm");
+        v.number("ef_tie_mm", ef_tie_mm,
+                 "candidates within this EF of the lowest are a tie, broken by the higher OF "
+                 "(0 = the paper's rule)",
+                 0.0, 10.0, "mm");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
         v.choice("pick_order", pick_order, "order of the picks", {"highest", "best"});
         v.number("cover_margin_mm", cover_margin_mm,

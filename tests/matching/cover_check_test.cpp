@@ -180,5 +180,33 @@ TEST(CoverCheck, AMostlyUnseenPartMayBeCoveredAndIsNotPicked) {
     EXPECT_EQ(matchClusters(s.map, {seen}, {square}, params).picks.size(), 1u);
 }
 
+// EF at the noise floor is a tie: a flat patch smaller than the part fits its
+// flat top as well as the part's own template; the higher OF wins.
+TEST(CoverCheck, EqualErrorsAreDecidedByTheOverlap) {
+    const SquareScene s;
+    auto flat = [](const char* name, int id, int cols) {
+        Template t;
+        t.part = name;
+        t.id = id;
+        t.map = RangeMap(20, cols);
+        t.map.grid = {0.0, kCell, 0.0, kCell};
+        for (int r = 0; r < 20; ++r) {
+            for (int c = 0; c < cols; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), 5};
+        }
+        return t;
+    };
+    const std::vector<Template> templates = {flat("patch", 1, 15), flat("square", 2, 20)};
+    MatchingParams params;
+    params.threads = 1;
+    params.edge_margin_cells = 0;
+    const MatchResult m = matchClusters(s.map, {s.part}, templates, params);
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_NEAR(m.clusters[0].scores[0].overlap_percent, 75.0, 1.0);
+    EXPECT_EQ(m.clusters[0].scores[0].error_mm, m.clusters[0].scores[1].error_mm);
+    EXPECT_EQ(m.clusters[0].pick.part, "square");
+    params.ef_tie_mm = 0.0;  // the paper's rule alone: the first lowest EF
+    EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "patch");
+}
+
 }  // namespace
 }  // namespace pickcell
