@@ -30,6 +30,7 @@
 #include "app/cell/truth_check.h"
 #include "common/bench_json.h"
 #include "common/bench_timing.h"
+#include "common/ppf_cloud.h"
 #include "core/recording.h"
 #include "matching/cluster_view.h"
 #include "segmentation/plate.h"
@@ -57,23 +58,6 @@ constexpr int kDefaultStride = 8;  // --stride N
 constexpr int kHypothesesPerTemplate = 8;
 // Two detections sharing more than this share of the smaller footprint are one.
 constexpr double kSameDetectionShare = 0.5;
-
-// N x 6 float rows (x y z nx ny nz) of the view's cells that have a normal, on
-// every `stride`-th row and column of the scene grid.
-cv::Mat toPpfCloud(const ClusterView& v, int stride) {
-    cv::Mat out(0, 6, CV_32F);
-    for (std::size_t i = 0; i < v.points.size(); ++i) {
-        const int r = v.row0 + static_cast<int>(i) / v.cols;
-        const int c = v.col0 + static_cast<int>(i) % v.cols;
-        if (r % stride || c % stride) continue;
-        if (!v.valid(static_cast<int>(i)) || std::isnan(v.normals[i].x())) continue;
-        const Eigen::Vector3f& p = v.points[i];
-        const Eigen::Vector3f& n = v.normals[i];
-        const float row[6] = {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()};
-        out.push_back(cv::Mat(1, 6, CV_32F, const_cast<float*>(row)));
-    }
-    return out;
-}
 
 // One pose a method returned, judged against the truth.
 struct Verdict {
@@ -284,8 +268,8 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<cv::ppf_match_3d::PPF3DDetector>> detectors;
     const auto t_train = Clock::now();
     for (const Template& t : models.templates) {
-        ppf_models.push_back(
-            toPpfCloud(makeClusterView(t.map, validCells(t.map), config.matching), stride));
+        ppf_models.push_back(bench::toPpfCloud(
+            makeClusterView(t.map, validCells(t.map), config.matching), stride, true));
         detectors.push_back(std::make_unique<cv::ppf_match_3d::PPF3DDetector>(0.05, 0.05));
         const auto a = Clock::now();
         detectors.back()->trainModel(ppf_models.back());
@@ -350,8 +334,8 @@ int main(int argc, char** argv) {
         const PlateSubtraction objects = subtractPlate(map, models.plate, seg.plate);
         std::vector<char> object(map.cells().size(), 0);
         for (CellIndex i : objects.object_cells) object[static_cast<std::size_t>(i)] = 1;
-        const cv::Mat cloud =
-            toPpfCloud(makeClusterView(map, objects.object_cells, config.matching), stride);
+        const cv::Mat cloud = bench::toPpfCloud(
+            makeClusterView(map, objects.object_cells, config.matching), stride, true);
         scene_points.push_back(cloud.rows);
         std::vector<Detection> hyps;
         for (std::size_t t = 0; t < n_templates; ++t) {

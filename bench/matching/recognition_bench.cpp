@@ -15,6 +15,7 @@
 
 #include "common/bench_json.h"
 #include "common/bench_timing.h"
+#include "common/ppf_cloud.h"
 #include "matching/match.h"
 #include "workload.h"
 
@@ -37,20 +38,6 @@ double maxOf(const std::vector<double>& v) {
 // much faster than the input (pitfalls.md): the 18 000-cell box template did not
 // train in a minute, every 3rd row and column took 68 s, every 6th 2.4-3 s.
 constexpr int kStride = 6;
-cv::Mat toPpfCloud(const ClusterView& v) {
-    cv::Mat out(0, 6, CV_32F);
-    for (std::size_t i = 0; i < v.points.size(); ++i) {
-        const int r = static_cast<int>(i) / v.cols, c = static_cast<int>(i) % v.cols;
-        if (r % kStride || c % kStride) continue;
-        if (!v.valid(static_cast<int>(i)) || std::isnan(v.normals[i].x())) continue;
-        const Eigen::Vector3f& p = v.points[i];
-        const Eigen::Vector3f& n = v.normals[i];
-        const float row[6] = {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()};
-        out.push_back(cv::Mat(1, 6, CV_32F, const_cast<float*>(row)));
-    }
-    return out;
-}
-
 // Per-cluster outcome of one method: identified template and pose.
 struct Outcome {
     int template_index = -1;
@@ -128,7 +115,8 @@ int main(int argc, char** argv) {
     const auto t_train = Clock::now();
     const double c_train = processCpuMs();
     for (const Template& t : w.templates) {
-        models.push_back(toPpfCloud(makeClusterView(t.map, validCells(t.map), params)));
+        models.push_back(
+            bench::toPpfCloud(makeClusterView(t.map, validCells(t.map), params), kStride));
         detectors.push_back(std::make_unique<cv::ppf_match_3d::PPF3DDetector>(0.05, 0.05));
         const auto a = Clock::now();
         detectors.back()->trainModel(models.back());
@@ -138,7 +126,7 @@ int main(int argc, char** argv) {
     const double train_wall = msSince(t_train), train_cpu = processCpuMs() - c_train;
     std::vector<cv::Mat> scenes;
     for (const CellIndices& cells : w.scene.clusters) {
-        scenes.push_back(toPpfCloud(makeClusterView(w.scene.map, cells, params)));
+        scenes.push_back(bench::toPpfCloud(makeClusterView(w.scene.map, cells, params), kStride));
     }
     // Each cluster against each template: PPF votes, its ICP refines the 5 best
     // hypotheses, the lowest ICP residual over all templates wins (PPF has no

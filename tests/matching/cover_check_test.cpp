@@ -53,6 +53,27 @@ CellIndices visiblePart(const SquareScene& s, int r0, int r1, int c0, int c1) {
     return cells;
 }
 
+// A flat template, 20 rows x `cols` columns of cells, 5 mm high (the part's height).
+Template flatTemplate(const char* part, int id, int cols) {
+    Template t;
+    t.part = part;
+    t.id = id;
+    t.map = RangeMap(20, cols);
+    t.map.grid = {0.0, kCell, 0.0, kCell};
+    for (int r = 0; r < 20; ++r) {
+        for (int c = 0; c < cols; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), 5.0f};
+    }
+    return t;
+}
+
+// One thread, no edge margin: the hand-built scenes are small.
+MatchingParams smallSceneParams() {
+    MatchingParams params;
+    params.threads = 1;
+    params.edge_margin_cells = 0;
+    return params;
+}
+
 TEST(CoverCheck, ALonePartIsNotCovered) {
     const SquareScene s;
     const CoverCheck c = s.check(s.part);
@@ -118,17 +139,8 @@ TEST(CoverCheck, ATemplateTheSensorSawThroughIsNoCandidate) {
             if (!s.map.at(r, c).valid()) s.map.at(r, c) = {float(c * kCell), float(r * kCell), 0};
         }
     }
-    Template wide;  // 20 rows x 24 columns, 5 mm high
-    wide.part = "wide";
-    wide.id = 1;
-    wide.map = RangeMap(20, 24);
-    wide.map.grid = {0.0, kCell, 0.0, kCell};
-    for (int r = 0; r < 20; ++r) {
-        for (int c = 0; c < 24; ++c) wide.map.at(r, c) = {float(c * kCell), float(r * kCell), 5.0f};
-    }
-    MatchingParams params;
-    params.threads = 1;
-    params.edge_margin_cells = 0;
+    const Template wide = flatTemplate("wide", 1, 24);
+    MatchingParams params = smallSceneParams();
     const MatchResult strict = matchClusters(s.map, {s.part}, {wide}, params);
     ASSERT_TRUE(strict.ok) << strict.message;
     const TemplateScore& score = strict.clusters[0].scores[0];
@@ -160,17 +172,8 @@ TEST(CoverCheck, AMostlyUnseenPartMayBeCoveredAndIsNotPicked) {
     EXPECT_EQ(c.unseen_cells, 100);
     EXPECT_EQ(c.covered_cells, 0);
 
-    Template square;
-    square.part = "square";
-    square.id = 1;
-    square.map = RangeMap(20, 20);
-    square.map.grid = {0.0, kCell, 0.0, kCell};
-    for (int r = 0; r < 20; ++r) {
-        for (int k = 0; k < 20; ++k) square.map.at(r, k) = {float(k * kCell), float(r * kCell), 5};
-    }
-    MatchingParams params;
-    params.threads = 1;
-    params.edge_margin_cells = 0;
+    const Template square = flatTemplate("square", 1, 20);
+    MatchingParams params = smallSceneParams();
     const MatchResult m = matchClusters(s.map, {seen}, {square}, params);  // 25 % unseen
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_TRUE(m.clusters[0].covered);
@@ -184,21 +187,9 @@ TEST(CoverCheck, AMostlyUnseenPartMayBeCoveredAndIsNotPicked) {
 // flat top as well as the part's own template; the higher OF wins.
 TEST(CoverCheck, EqualErrorsAreDecidedByTheOverlap) {
     const SquareScene s;
-    auto flat = [](const char* name, int id, int cols) {
-        Template t;
-        t.part = name;
-        t.id = id;
-        t.map = RangeMap(20, cols);
-        t.map.grid = {0.0, kCell, 0.0, kCell};
-        for (int r = 0; r < 20; ++r) {
-            for (int c = 0; c < cols; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), 5};
-        }
-        return t;
-    };
-    const std::vector<Template> templates = {flat("patch", 1, 15), flat("square", 2, 20)};
-    MatchingParams params;
-    params.threads = 1;
-    params.edge_margin_cells = 0;
+    const std::vector<Template> templates = {flatTemplate("patch", 1, 15),
+                                             flatTemplate("square", 2, 20)};
+    MatchingParams params = smallSceneParams();
     const MatchResult m = matchClusters(s.map, {s.part}, templates, params);
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_NEAR(m.clusters[0].scores[0].overlap_percent, 75.0, 1.0);
