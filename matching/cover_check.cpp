@@ -46,10 +46,6 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         if (!inserted && h > it->second) it->second = h;
     }
     out.footprint_cells = static_cast<int>(top.size());
-    auto foreign = [&](int row, int col) {  // a measured cell that is not the part's
-        const int w = cluster.windowIndex(row, col);
-        return scene.at(row, col).valid() && !(w >= 0 && cluster.valid(w));
-    };
     for (const auto& [i, h] : top) {
         const Point3f& s = scene[i];
         if (!s.valid()) {
@@ -58,7 +54,8 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         }
         const int row = scene.rowOf(i), col = scene.colOf(i);
         if (up * s.z < h - margin_mm && onSurface(scene, row, col)) ++out.seen_through_cells;
-        if (!foreign(row, col)) continue;  // the part itself
+        const int w = cluster.windowIndex(row, col);
+        if (w >= 0 && cluster.valid(w)) continue;  // the part itself
         if (up * s.z > h + margin_mm && onSurface(scene, row, col)) ++out.covered_cells;
     }
     return out;

@@ -9,7 +9,12 @@
 // footprint; a scene cell there that is not the cluster's own and lies more than
 // a margin nearer the sensor than the prediction is something on top of the part
 // (if it is a surface, not a speck: 3 or more neighbours at its height).
+// The same prediction is compared with what the sensor saw below it (a
+// surface seen farther than the prediction: the part cannot be there) and
+// with what it did not see at all (no data: something may hide there);
+// matching/match.cpp turns the counts into decisions.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <vector>
 
 #include "core/range_map.h"
@@ -22,6 +27,10 @@ struct CoverCheck {
     int covered_cells = 0;       // ... where another surface lies above it
     int seen_through_cells = 0;  // ... where the sensor saw a surface below it
     int unseen_cells = 0;        // ... where the sensor saw nothing (shadow, missing data)
+
+    double percentOfFootprint(int cells) const {
+        return 100.0 * cells / std::max(1, footprint_cells);
+    }
 };
 
 // template_points in the template frame; T_world_part places them in the scene.

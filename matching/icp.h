@@ -32,8 +32,8 @@ struct IcpOptions {
     Eigen::Vector3d free_axis = Eigen::Vector3d::Zero();
     // The first outline_points points of the template lie on its footprint's
     // outline: besides their surface residual they are held to the cluster's
-    // outline from inside too (icp.cpp), so that the footprints cannot slide
-    // within each other's slack.
+    // outline by its signed outline distance, from both sides (icp.cpp), so
+    // that the footprints cannot slide within each other's slack.
     int outline_points = 0;
 
     bool IsValid(std::string* error) const;
@@ -54,8 +54,8 @@ struct IcpSummary {
 };
 
 // One association of every point at `pose`: fills corr (a.size() +
-// outline_points entries: one per point, then the inner outline residual of
-// each outline point) and returns the number accepted (|r| <= gate). Weights:
+// outline_points entries: one per point, then the outline residual of each
+// outline point) and returns the number accepted (|r| <= gate). Weights:
 // Cauchy IRLS with scale gate / 2, so the loss tightens as the gate shrinks.
 // `score` as in IcpSummary.
 int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,

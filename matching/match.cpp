@@ -48,16 +48,19 @@ bool nearEdge(const RangeMap& scene, const CellIndices& cells, int margin) {
     return false;
 }
 
+// OF a template needs to be a candidate: its own threshold, else the default.
+double overlapThreshold(const Template& t, const MatchingParams& params) {
+    return t.min_overlap_percent.value_or(params.min_overlap_percent);
+}
+
 // Selection rule of method.md §4 for one cluster, and one rule beyond it: a
 // template whose aligned footprint the sensor saw through (cover_check.h) is
 // no candidate, whatever its OF and EF.
 void rank(ClusterMatch& m, const std::vector<Template>& templates, const MatchingParams& params) {
     int best = -1;
     for (TemplateScore& s : m.scores) {
-        const Template& t = templates[s.template_index];
-        s.candidate =
-            s.usable && !s.contradicted &&
-            s.overlap_percent >= t.min_overlap_percent.value_or(params.min_overlap_percent);
+        s.candidate = s.usable && !s.contradicted &&
+                      s.overlap_percent >= overlapThreshold(templates[s.template_index], params);
         if (s.candidate && (best < 0 || s.error_mm < m.scores[best].error_mm)) {
             best = s.template_index;
         }
@@ -137,13 +140,11 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             s.error_mm = a.disparity.error_mm;
             s.T_world_part = a.T_world_part;
             s.message = a.message;
-            const double of_min =
-                templates[t].min_overlap_percent.value_or(params.min_overlap_percent);
-            if (s.usable && s.overlap_percent >= of_min) {
+            if (s.usable && s.overlap_percent >= overlapThreshold(templates[t], params)) {
                 s.cover = checkCover(scene, views[c], prepared[t].points, s.T_world_part,
                                      params.cover_margin_mm);
-                s.contradicted = s.cover.seen_through_cells >
-                                 0.01 * params.max_seen_through_percent * s.cover.footprint_cells;
+                s.contradicted = s.cover.percentOfFootprint(s.cover.seen_through_cells) >
+                                 params.max_seen_through_percent;
             }
             m.scores.push_back(s);
         }
@@ -153,21 +154,18 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.pick = makePick(c, t, templates[t], m.scores[t], views[c]);
         const CoverCheck& cover = m.scores[t].cover;
         m.pick.covered_cells = cover.covered_cells;
-        m.pick.seen_through_cells = cover.seen_through_cells;
-        const double unseen_percent =
-            100.0 * cover.unseen_cells / std::max(1, cover.footprint_cells);
-        m.covered = cover.covered_cells > params.max_covered_cells ||
-                    unseen_percent > params.max_unseen_percent;
+        const bool covered = cover.covered_cells > params.max_covered_cells;
+        m.covered =
+            covered || cover.percentOfFootprint(cover.unseen_cells) > params.max_unseen_percent;
         m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
         m.at_edge = nearEdge(scene, clusters[c], params.edge_margin_cells);
         if (m.covered) {
-            m.reason = cover.covered_cells > params.max_covered_cells
-                           ? "covered: another surface lies over " +
-                                 std::to_string(cover.covered_cells) + " of its " +
-                                 std::to_string(cover.footprint_cells) + " cells"
-                           : "may be covered: the sensor saw nothing in " +
-                                 std::to_string(cover.unseen_cells) + " of its " +
-                                 std::to_string(cover.footprint_cells) + " cells";
+            m.reason = covered ? "covered: another surface lies over " +
+                                     std::to_string(cover.covered_cells) + " of its " +
+                                     std::to_string(cover.footprint_cells) + " cells"
+                               : "may be covered: the sensor saw nothing in " +
+                                     std::to_string(cover.unseen_cells) + " of its " +
+                                     std::to_string(cover.footprint_cells) + " cells";
             continue;
         }
         if (m.at_edge) {

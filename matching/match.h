@@ -44,9 +44,8 @@ struct Pick {
     double d_xy_mm = 0.0;                          // sqrt(Tx^2 + Ty^2)
     std::vector<Eigen::Isometry3d> T_world_grasp;  // each template grasp through the pose
     double overlap_percent = 0.0, error_mm = 0.0;
-    double top_z_mm = 0.0;       // highest point of the cluster, for "topmost first"
-    int covered_cells = 0;       // of the aligned template under another surface (cover_check.h)
-    int seen_through_cells = 0;  // of the aligned template over a surface seen below it (ditto)
+    double top_z_mm = 0.0;  // highest point of the cluster, for "topmost first"
+    int covered_cells = 0;  // of the aligned template under another surface (cover_check.h)
 };
 
 struct ClusterMatch {

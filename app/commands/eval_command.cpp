@@ -59,13 +59,12 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
         const JudgedPick& c = judged[i];
         const Pick& p = cycle.matching.picks[i];
         const CoverCheck& cover = cycle.matching.clusters[p.cluster].scores[p.template_index].cover;
-        const double unseen = 100.0 * cover.unseen_cells / std::max(1, cover.footprint_cells);
         spdlog::debug(
             "  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg, OF {:.1f}, EF {:.3f}, "
             "covered {} through {} unseen {:.1f} % {}",
             c.pick_id, c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm, c.error_deg,
-            p.overlap_percent, p.error_mm, p.covered_cells, p.seen_through_cells, unseen,
-            c.false_reason);
+            p.overlap_percent, p.error_mm, cover.covered_cells, cover.seen_through_cells,
+            cover.percentOfFootprint(cover.unseen_cells), c.false_reason);
     }
 }
 
