@@ -94,6 +94,8 @@ selection:
   min_height_mm: 0.5
   # cells added on every side of the box overlap before comparing heights (0 = paper; > 0 also catches a part lying wholly inside another's box) ([0, 1000] cells)
   overlap_margin: 3
+  # compare only clusters that touch, directly or across at most this many no-data or unclustered cells (0 = paper: every box overlap) ([0, 255] cells)
+  max_contact_gap_cells: 255
 
 restoration:
   # give selected clusters back their unfiltered cells (true | false)

@@ -96,7 +96,7 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
     out.counts.regained = restored.regained;
     out.counts.unclaimed = restored.unclaimed;
 
-    const Selection selection = selectClusters(scan, restored.clusters, params.selection);
+    const Selection selection = selectClusters(scan, restored.clusters, params.selection, &objects.object_cells);
     out.ms.selection = watch.lap();
 
     const std::size_t n = clustering.clusters.size();

@@ -83,6 +83,11 @@ struct SelectionParams {
     int min_overlap_points = 1;  // points each cluster needs in the overlap to compare heights
     double min_height_mm = 0.5;  // mean z difference below which neither cluster is occluded
     int overlap_margin = 3;      // cells added around the box overlap before comparing heights
+    // Two clusters are compared only if they touch on the grid: adjacent, or
+    // joined through at most this many cells that are neither plate nor
+    // another cluster's (no data: the shadow an upper part casts; object
+    // cells no cluster kept). 0 = the paper's rule (every box overlap).
+    int max_contact_gap_cells = 255;
 
     template <class V>
     void visit(V& v) {
@@ -97,6 +102,10 @@ struct SelectionParams {
                  "cells added on every side of the box overlap before comparing heights (0 = "
                  "paper; > 0 also catches a part lying wholly inside another's box)",
                  0, 1000, "cells");
+        v.number("max_contact_gap_cells", max_contact_gap_cells,
+                 "compare only clusters that touch, directly or across at most this many "
+                 "no-data or unclustered cells (0 = paper: every box overlap)",
+                 0, 255, "cells");
     }
 };
 

@@ -24,6 +24,61 @@ InBox pointsInBox(const RangeMap& map, const CellIndices& cells, const CellBox& 
 
 }  // namespace
 
+std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
+                                               const std::vector<CellIndices>& clusters,
+                                               const CellIndices* object_cells,
+                                               int max_gap_cells) {
+    const int rows = map.rows(), cols = map.cols();
+    const std::size_t n_cells = static_cast<std::size_t>(rows) * cols;
+    // Multi-source breadth-first growth from every cluster at once through the
+    // bridge cells; owner = the cluster whose front reached a cell first, gap =
+    // bridge cells from it. Two fronts (or a front and a cluster) meeting with
+    // gap_a + gap_b <= max_gap_cells is a contact. 16-bit owners and 8-bit
+    // gaps: these maps are the stage's whole cost (fresh pages), 3 bytes a cell.
+    constexpr uint16_t kUnowned = 0xFFFF, kObject = 0xFFFE;
+    std::vector<std::pair<int, int>> pairs;
+    if (clusters.size() >= kObject) {  // more clusters than owner codes: compare every pair
+        for (int i = 0; i < static_cast<int>(clusters.size()); ++i) {
+            for (int j = i + 1; j < static_cast<int>(clusters.size()); ++j) pairs.emplace_back(i, j);
+        }
+        return pairs;
+    }
+    std::vector<uint16_t> owner(n_cells, kUnowned);
+    std::vector<uint8_t> gap(n_cells, 0);
+    const int max_gap = std::min(max_gap_cells, 255);
+    if (object_cells) {
+        for (CellIndex i : *object_cells) owner[static_cast<std::size_t>(i)] = kObject;
+    }
+    std::vector<CellIndex> queue;
+    std::size_t total = 0;
+    for (const CellIndices& cells : clusters) total += cells.size();
+    queue.reserve(total);
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        for (CellIndex i : clusters[k]) owner[static_cast<std::size_t>(i)] = static_cast<uint16_t>(k);
+        queue.insert(queue.end(), clusters[k].begin(), clusters[k].end());
+    }
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+        const std::size_t i = static_cast<std::size_t>(queue[head]);
+        const int a = owner[i], d = gap[i];
+        const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+        const std::size_t neighbours[4] = {r > 0 ? i - cols : i, r + 1 < rows ? i + cols : i,
+                                           c > 0 ? i - 1 : i, c + 1 < cols ? i + 1 : i};
+        for (const std::size_t n : neighbours) {
+            const int b = owner[n];
+            if (b < kObject) {
+                if (b != a && d + gap[n] <= max_gap) pairs.emplace_back(std::min(a, b), std::max(a, b));
+            } else if (d < max_gap && (b == kObject || !map[n].valid())) {
+                owner[n] = static_cast<uint16_t>(a);
+                gap[n] = static_cast<uint8_t>(d + 1);
+                queue.push_back(static_cast<CellIndex>(n));
+            }
+        }
+    }
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    return pairs;
+}
+
 bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap) {
     if (a.empty() || b.empty()) return false;
     CellBox o{std::max(a.row_min, b.row_min), std::min(a.row_max, b.row_max),
@@ -34,7 +89,7 @@ bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap) {
 }
 
 Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& clusters,
-                         const SelectionParams& params) {
+                         const SelectionParams& params, const CellIndices* object_cells) {
     Selection out;
     const int n = static_cast<int>(clusters.size());
     out.selected.assign(n, 1);
@@ -46,8 +101,15 @@ Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& cl
     }
     std::vector<CellBox> boxes(n);
     for (int i = 0; i < n; ++i) boxes[i] = boundingBox(map, clusters[i]);
+    const bool by_contact = params.max_contact_gap_cells > 0;
+    std::vector<std::pair<int, int>> touching;
+    if (by_contact)
+        touching = touchingPairs(map, clusters, object_cells, params.max_contact_gap_cells);
     for (int i = 0; i < n; ++i) {
         for (int j = i + 1; j < n; ++j) {
+            if (by_contact && !std::binary_search(touching.begin(), touching.end(),
+                                                  std::make_pair(i, j)))
+                continue;
             CellBox o;
             if (!boxesOverlap(boxes[i], boxes[j], &o)) continue;
             const int m = params.overlap_margin;

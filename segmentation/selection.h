@@ -12,6 +12,9 @@
 // occluded by the higher, provided z̄ differs by more than min_height_mm (the
 // paper uses 0; a few hundredths of a mm of noise then decide between two parts
 // lying side by side). Otherwise (points of at most one in O) both stay.
+// Beyond the paper, only clusters that touch are compared (touchingPairs):
+// rotated parts apart on the plate have overlapping boxes too, and the paper's
+// rule then removes the lower one although nothing lies on it.
 #include <string>
 #include <vector>
 
@@ -40,8 +43,23 @@ struct Selection {
     int compared_pairs = 0;                     // overlapping boxes, both with points in O
 };
 
+// Pairs (i < j) of clusters that touch on the grid: a cell of one is a
+// 4-neighbour of a cell of the other, or a 4-connected path of at most
+// max_gap_cells bridge cells joins them. Bridge cells are the cells without data and, when
+// object_cells is given, the object cells no cluster holds; plate cells and
+// other clusters' cells never bridge. A part lying on another touches it
+// (directly, or across the shadow it casts on it); two parts apart on the
+// plate do not, whatever their bounding boxes do.
+std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
+                                               const std::vector<CellIndices>& clusters,
+                                               const CellIndices* object_cells, int max_gap_cells);
+
 // Disabled, every cluster is selected and no relation is computed.
+// object_cells (the plate subtraction's) lets unclustered object cells bridge
+// a contact (SelectionParams::max_contact_gap_cells); without it only cells
+// without data do.
 Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& clusters,
-                         const SelectionParams& params);
+                         const SelectionParams& params,
+                         const CellIndices* object_cells = nullptr);
 
 }  // namespace pickcell

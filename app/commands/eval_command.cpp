@@ -42,8 +42,39 @@ std::vector<std::string> splitList(const std::string& list) {
     return out;
 }
 
+// -v: every part split over several clusters (each piece's cells, whether
+// selected, its mean height), so over-segmentation can be looked at.
+void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
+    const std::vector<SegmentedCluster>& clusters = cycle.segmentation.clusters;
+    std::vector<std::vector<int>> pieces(truth.parts.size());
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        const int part = majorityPart(truth, clusters[k].cells);
+        if (part >= 0) pieces[static_cast<std::size_t>(part)].push_back(static_cast<int>(k));
+    }
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+        const bool lone_selected =
+            pieces[p].size() == 1 && clusters[static_cast<std::size_t>(pieces[p][0])].selected;
+        if (lone_selected || (pieces[p].empty() && !truth.parts[p].pickable)) continue;
+        if (pieces[p].size() < 2 && !truth.parts[p].pickable) continue;
+        std::string list;
+        for (int k : pieces[p]) {
+            const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+            std::string by;
+            for (int o : c.occluded_by) by += " " + std::to_string(o);
+            list += fmt::format(" [{}: {} cells{}, z {:.1f}, rows {}-{} cols {}-{}{}{}]", k,
+                                c.cells.size(), c.selected ? " sel" : "", c.mean_z_mm, c.box.row_min,
+                                c.box.row_max, c.box.col_min, c.box.col_max,
+                                by.empty() ? "" : ", under", by);
+        }
+        spdlog::debug("  part {} {} ({} visible{}) pieces:{}", p, truth.parts[p].name,
+                      truth.parts[p].visible_cells, truth.parts[p].pickable ? "" : ", covered",
+                      list);
+    }
+}
+
 // -v: every matched cluster's outcome and every pick against the truth.
 void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
+    logSplitParts(cycle, truth);
     for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = cycle.matching.clusters[m];
         const SegmentedCluster& sc =

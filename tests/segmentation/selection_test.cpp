@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <tuple>
 
 #include "test_maps.h"
@@ -156,9 +157,79 @@ TEST(Selection, EqualHeightsSideBySideKeepBoth) {
     EXPECT_EQ(s.occluded_by[0], std::vector<int>{1});
 }
 
+// Two diagonal bars 3 cells wide on a plate, a high one and a low one 6 rows
+// below it: their boxes overlap, so the paper's rule compares them. The 3 cells
+// between them in every column decide whether they touch: plate (apart on the
+// plate), no data (the upper one's shadow on the lower) or object cells no
+// cluster holds.
+struct TwoBars {
+    RangeMap map{30, 30};
+    CellIndices high, low, between;
+    TwoBars() {
+        test::fillBox(map, 0, 29, 0, 29, 0.0f);
+        for (int k = 0; k < 20; ++k) {
+            for (int w = 0; w < 3; ++w) {
+                high.push_back(map.index(k, k + w));
+                low.push_back(map.index(k + 6, k + w));
+            }
+        }
+        for (int r = 0; r < 30; ++r) {
+            for (int c = 0; c < 30; ++c) {
+                if (r - c >= 1 && r - c <= 3) between.push_back(map.index(r, c));
+            }
+        }
+        std::sort(high.begin(), high.end());
+        std::sort(low.begin(), low.end());
+        for (CellIndex i : high) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 6.0f};
+        for (CellIndex i : low) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, 2.0f};
+    }
+    void fillBetween(float z) {
+        for (CellIndex i : between) map[i] = {map.colOf(i) * 0.1f, map.rowOf(i) * 0.1f, z};
+    }
+};
+
+TEST(Selection, OnlyClustersThatTouchAreCompared) {
+    TwoBars bars;
+    bars.fillBetween(0.0f);  // plate between them: apart, both stay
+    const std::vector<CellIndices> clusters = {bars.high, bars.low};
+    CellBox o;
+    ASSERT_TRUE(boxesOverlap(boundingBox(bars.map, bars.high), boundingBox(bars.map, bars.low), &o));
+    EXPECT_TRUE(touchingPairs(bars.map, clusters, nullptr, 255).empty());
+    EXPECT_EQ(selectClusters(bars.map, clusters, SelectionParams{}).selected,
+              (std::vector<uint8_t>{1, 1}));
+    SelectionParams paper;
+    paper.max_contact_gap_cells = 0;  // every box overlap is compared
+    EXPECT_EQ(selectClusters(bars.map, clusters, paper).selected, (std::vector<uint8_t>{1, 0}));
+
+    // Object cells that no cluster kept (filtered transition points) bridge.
+    bars.fillBetween(4.0f);
+    EXPECT_EQ(selectClusters(bars.map, clusters, SelectionParams{}).selected,
+              (std::vector<uint8_t>{1, 1}))
+        << "without the object cells, valid cells between count as plate";
+    EXPECT_EQ(selectClusters(bars.map, clusters, SelectionParams{}, &bars.between).selected,
+              (std::vector<uint8_t>{1, 0}));
+
+    // No data between (the high bar's shadow on the low one): touching across
+    // 3 cells, so a gap limit of 2 keeps both.
+    bars.fillBetween(std::numeric_limits<float>::quiet_NaN());
+    EXPECT_EQ(touchingPairs(bars.map, clusters, nullptr, 255),
+              (std::vector<std::pair<int, int>>{{0, 1}}));
+    EXPECT_EQ(selectClusters(bars.map, clusters, SelectionParams{}).selected,
+              (std::vector<uint8_t>{1, 0}));
+    SelectionParams short_gap;
+    short_gap.max_contact_gap_cells = 2;
+    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected,
+              (std::vector<uint8_t>{1, 1}));
+    short_gap.max_contact_gap_cells = 3;
+    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected,
+              (std::vector<uint8_t>{1, 0}));
+}
+
 TEST(Selection, ChainAndDisabled) {
-    // C under B under A: B and C are both occluded; A occludes B, B occludes C (C
-    // shows through a notch of B, 3 cells from A's box: A occludes C too).
+    // C under B under A: B and C are both occluded; A occludes B, B occludes C.
+    // C shows through a notch of B, 3 cells from A's box, but B's cells lie
+    // between A and C everywhere: A touches B only. (The paper's rule, every
+    // box overlap, has A occlude C too.)
     RangeMap map(30, 30);
     test::fillBox(map, 0, 19, 0, 19, 1.0f);
     test::fillBox(map, 5, 14, 5, 14, 3.0f);
@@ -174,8 +245,11 @@ TEST(Selection, ChainAndDisabled) {
     const Selection s = selectClusters(map, {a, b, c}, SelectionParams{});
     EXPECT_EQ(s.selected, (std::vector<uint8_t>{1, 0, 0}));
     EXPECT_EQ(s.occluded_by[1], std::vector<int>{0});
-    EXPECT_EQ(s.occluded_by[2], (std::vector<int>{0, 1}));
-    EXPECT_EQ(s.occlusions.size(), 3u);
+    EXPECT_EQ(s.occluded_by[2], (std::vector<int>{1}));
+    EXPECT_EQ(s.occlusions.size(), 2u);
+    SelectionParams paper;
+    paper.max_contact_gap_cells = 0;
+    EXPECT_EQ(selectClusters(map, {a, b, c}, paper).occluded_by[2], (std::vector<int>{0, 1}));
     SelectionParams off;
     off.enabled = false;
     EXPECT_EQ(selectClusters(map, {a, b, c}, off).selected, (std::vector<uint8_t>{1, 1, 1}));
