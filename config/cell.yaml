@@ -134,6 +134,10 @@ matching:
   max_unseen_percent: 20
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
+  # match each cluster together with the clusters only it lies over, as one part if its template explains every piece (more parts found, knobs pickable; off: see docs/evaluation.md) (true | false)
+  join_fragments: false
+  # share of each piece the joined match must explain (within cover_margin_mm) ([0, 100] %)
+  fragment_explained_percent: 90
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
   coarse_method: yaw_sweep
   # spacing of the yaw hypotheses ([1, 90] deg)

@@ -40,6 +40,15 @@ CellBox boundingBox(const RangeMap& map, const CellIndices& cells) {
     return box;
 }
 
+bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap) {
+    if (a.empty() || b.empty()) return false;
+    CellBox o{std::max(a.row_min, b.row_min), std::min(a.row_max, b.row_max),
+              std::max(a.col_min, b.col_min), std::min(a.col_max, b.col_max)};
+    if (o.empty()) return false;
+    if (overlap) *overlap = o;
+    return true;
+}
+
 RangeMap masked(const RangeMap& map, const CellIndices& cells) {
     RangeMap out(map.rows(), map.cols());
     out.grid = map.grid;

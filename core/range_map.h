@@ -85,6 +85,9 @@ std::size_t countValid(const RangeMap& map);
 
 // Bounding box in (row, col) of a set of cells.
 CellBox boundingBox(const RangeMap& map, const CellIndices& cells);
+// Both boxes non-empty and intersecting on both axes; the intersection in
+// *overlap (if given).
+bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap = nullptr);
 
 // A copy of the map restricted to the given cells (others set missing); same
 // size and grid, so indices stay valid.

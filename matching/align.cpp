@@ -75,6 +75,7 @@ Eigen::Isometry3d toWorldPart(const CentredPose& pose, const Eigen::Vector3d& ce
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params) {
     PreparedTemplate p;
     p.points = templatePoints(t);
+    p.silhouette = t.silhouette;
     p.symmetry = t.symmetry;
     p.min_overlap_percent = t.min_overlap_percent.value_or(params.min_overlap_percent);
     const double cell_mm2 = std::abs(t.map.grid.x_spacing_mm * t.map.grid.y_spacing_mm);

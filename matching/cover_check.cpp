@@ -1,7 +1,6 @@
 #include "matching/cover_check.h"
 
 #include <cmath>
-#include <unordered_map>
 
 namespace pickcell {
 namespace {
@@ -25,14 +24,11 @@ bool onSurface(const RangeMap& scene, int row, int col) {
 
 }  // namespace
 
-CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
-                      const std::vector<Eigen::Vector3f>& template_points,
-                      const Eigen::Isometry3d& T_world_part, double margin_mm) {
-    CoverCheck out;
-    const GridProjection& proj = cluster.projection;
+std::unordered_map<CellIndex, double> templateTop(const RangeMap& scene,
+                                                  const GridProjection& proj,
+                                                  const std::vector<Eigen::Vector3f>& template_points,
+                                                  const Eigen::Isometry3d& T_world_part) {
     const double up = proj.towardSensor();
-    // Per footprint cell the template's surface nearest the sensor: what a
-    // vertical ray would meet first if the part were alone.
     std::unordered_map<CellIndex, double> top;
     for (const Eigen::Vector3f& q : template_points) {
         const Eigen::Vector3d p = T_world_part * q.cast<double>();
@@ -45,6 +41,48 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         auto [it, inserted] = top.emplace(i, h);
         if (!inserted && h > it->second) it->second = h;
     }
+    return top;
+}
+
+double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
+                        double up, const CellIndices& cells, double margin_mm) {
+    if (cells.empty()) return 0.0;
+    const int cols = scene.cols();
+    std::size_t explained = 0;
+    for (CellIndex i : cells) {
+        const Point3f& s = scene[i];
+        if (!s.valid()) continue;
+        const int row = scene.rowOf(i), col = scene.colOf(i);
+        const CellIndex around[5] = {i, row > 0 ? i - cols : i, row + 1 < scene.rows() ? i + cols : i,
+                                     col > 0 ? i - 1 : i, col + 1 < cols ? i + 1 : i};
+        for (CellIndex n : around) {
+            const auto it = top.find(n);
+            if (it != top.end() && std::abs(up * s.z - it->second) <= margin_mm) {
+                ++explained;
+                break;
+            }
+        }
+    }
+    return 100.0 * static_cast<double>(explained) / static_cast<double>(cells.size());
+}
+
+CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
+                      const std::vector<Eigen::Vector3f>& template_points,
+                      const Eigen::Isometry3d& T_world_part, double margin_mm,
+                      const std::vector<Eigen::Vector3f>& silhouette) {
+    CoverCheck out;
+    const double up = cluster.projection.towardSensor();
+    const std::unordered_map<CellIndex, double> top =
+        templateTop(scene, cluster.projection, template_points, T_world_part);
+    // Something else's surface above the part's top at a cell: cover.
+    auto coveredAt = [&](CellIndex i, double h) {
+        const Point3f& s = scene[i];
+        if (!s.valid() || !(up * s.z > h + margin_mm)) return false;
+        const int row = scene.rowOf(i), col = scene.colOf(i);
+        const int w = cluster.windowIndex(row, col);
+        if (w >= 0 && cluster.valid(w)) return false;  // the part itself
+        return onSurface(scene, row, col);
+    };
     out.footprint_cells = static_cast<int>(top.size());
     for (const auto& [i, h] : top) {
         const Point3f& s = scene[i];
@@ -52,11 +90,23 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
             ++out.unseen_cells;
             continue;
         }
+        if (up * s.z < h - margin_mm && onSurface(scene, scene.rowOf(i), scene.colOf(i)))
+            ++out.seen_through_cells;
+        if (silhouette.empty() && coveredAt(i, h)) ++out.covered_cells;
+    }
+    if (silhouette.empty()) return out;
+    const std::unordered_map<CellIndex, double> outline =
+        templateTop(scene, cluster.projection, silhouette, T_world_part);
+    const int cols = scene.cols();
+    for (const auto& [i, h] : outline) {
         const int row = scene.rowOf(i), col = scene.colOf(i);
-        if (up * s.z < h - margin_mm && onSurface(scene, row, col)) ++out.seen_through_cells;
-        const int w = cluster.windowIndex(row, col);
-        if (w >= 0 && cluster.valid(w)) continue;  // the part itself
-        if (up * s.z > h + margin_mm && onSurface(scene, row, col)) ++out.covered_cells;
+        if (row == 0 || col == 0 || row + 1 == scene.rows() || col + 1 == cols) continue;
+        const bool inner = outline.count(i - 1) && outline.count(i + 1) &&
+                           outline.count(i - cols) && outline.count(i + cols);
+        if (!inner) continue;
+        ++out.silhouette_cells;
+        if (!scene[i].valid()) ++out.silhouette_unseen_cells;
+        if (coveredAt(i, h)) ++out.covered_cells;
     }
     return out;
 }

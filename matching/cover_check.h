@@ -15,6 +15,7 @@
 // matching/match.cpp turns the counts into decisions.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <unordered_map>
 #include <vector>
 
 #include "core/range_map.h"
@@ -24,18 +25,40 @@ namespace pickcell {
 
 struct CoverCheck {
     int footprint_cells = 0;     // scene cells the aligned template covers
-    int covered_cells = 0;       // ... where another surface lies above it
+    int covered_cells = 0;       // ... where another surface lies above it (of the silhouette, if known)
     int seen_through_cells = 0;  // ... where the sensor saw a surface below it
     int unseen_cells = 0;        // ... where the sensor saw nothing (shadow, missing data)
+    int silhouette_cells = 0;    // inner cells of the silhouette (0 if not known)
+    int silhouette_unseen_cells = 0;  // ... where the sensor saw nothing
 
     double percentOfFootprint(int cells) const {
         return 100.0 * cells / std::max(1, footprint_cells);
     }
 };
 
+// Per footprint cell (scene index) of the aligned template, its surface nearest
+// the sensor, as up * z (GridProjection::towardSensor): what a vertical ray
+// would meet first if the part were alone.
+std::unordered_map<CellIndex, double> templateTop(const RangeMap& scene,
+                                                  const GridProjection& projection,
+                                                  const std::vector<Eigen::Vector3f>& template_points,
+                                                  const Eigen::Isometry3d& T_world_part);
+
+// Share (%) of `cells` that the aligned template explains: the cell, or one of
+// its 4-neighbours (footprint sampling leaves holes), is in the footprint with
+// the scene's z within margin_mm of the template's top there.
+double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
+                        double up, const CellIndices& cells, double margin_mm);
+
 // template_points in the template frame; T_world_part places them in the scene.
+// With the part's silhouette (Template::silhouette, same frame), cover is
+// looked for over the silhouette, shrunk by one cell against pose and
+// sampling error, instead of over the scanned points: a neighbour over a
+// flank the scan never saw is cover too. The other counts stay on the
+// scanned points (the sensor cannot see a steep flank, so it is no evidence).
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,
-                      const Eigen::Isometry3d& T_world_part, double margin_mm);
+                      const Eigen::Isometry3d& T_world_part, double margin_mm,
+                      const std::vector<Eigen::Vector3f>& silhouette = {});
 
 }  // namespace pickcell

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
+#include <unordered_map>
 
 #include "core/params.h"
 #include "matching/align.h"
@@ -96,76 +98,196 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
     m.pick.template_index = best;
 }
 
+// The scores of every template on one cluster view, ranked.
+ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view,
+                       const Alignment* alignments, const std::vector<PreparedTemplate>& prepared,
+                       const std::vector<Template>& templates, const MatchingParams& params) {
+    ClusterMatch m;
+    if (!view.ok) {
+        m.reason = "cluster too small or degenerate";
+        return m;
+    }
+    for (int t = 0; t < static_cast<int>(templates.size()); ++t) {
+        const Alignment& a = alignments[t];
+        TemplateScore s;
+        s.template_index = t;
+        s.usable = a.usable && a.disparity.ok;
+        s.converged = a.converged;
+        s.iterations = a.iterations;
+        s.overlap_percent = a.disparity.overlap_percent;
+        s.error_mm = a.disparity.error_mm;
+        s.T_world_part = a.T_world_part;
+        s.message = a.message;
+        if (s.usable && s.overlap_percent >= overlapThreshold(templates[t], params)) {
+            s.cover = checkCover(scene, view, prepared[t].points, s.T_world_part,
+                                 params.cover_margin_mm, prepared[t].silhouette);
+            s.contradicted = s.cover.percentOfFootprint(s.cover.seen_through_cells) >
+                             params.max_seen_through_percent;
+        }
+        m.scores.push_back(s);
+    }
+    rank(m, templates, params);
+    return m;
+}
+
+// True if the aligned winner explains enough of `cells` (cover_check.h).
+bool explains(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
+              const CellIndices& cells, const MatchingParams& params) {
+    return explainedPercent(scene, top, up, cells, params.cover_margin_mm) >=
+           params.fragment_explained_percent;
+}
+
+// Bounding box of a footprint, for a cheap test before explainedPercent.
+CellBox footprintBox(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top) {
+    CellBox box{std::numeric_limits<int>::max(), -1, std::numeric_limits<int>::max(), -1};
+    for (const auto& [i, h] : top) {
+        const int r = scene.rowOf(i), c = scene.colOf(i);
+        box = {std::min(box.row_min, r), std::max(box.row_max, r), std::min(box.col_min, c),
+               std::max(box.col_max, c)};
+    }
+    return box;
+}
+
+// An unselected cluster, not one of `own_fragments`, that the aligned winner
+// explains: a piece of the part that segmentation found under another
+// cluster. -1 if none.
+int hiddenPiece(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
+                double up, const UnselectedClusters& unselected,
+                const std::vector<CellBox>& unselected_box, const std::vector<int>& own_fragments,
+                const MatchingParams& params) {
+    const CellBox reach = footprintBox(scene, top);
+    for (int h = 0; h < static_cast<int>(unselected.cells.size()); ++h) {
+        const bool own =
+            std::find(own_fragments.begin(), own_fragments.end(), h) != own_fragments.end();
+        if (own || !boxesOverlap(reach, unselected_box[h])) continue;
+        if (explains(scene, top, up, unselected.cells[h], params)) return h;
+    }
+    return -1;
+}
+
+// Why an identified part must not be picked (something lies or may lie over
+// it), empty if nothing does.
+std::string coverReason(const CoverCheck& cover, int hidden_piece, const MatchingParams& params) {
+    const std::string of = " of its " + std::to_string(cover.footprint_cells) + " cells";
+    if (cover.covered_cells > params.max_covered_cells)
+        return "covered: another surface lies over " + std::to_string(cover.covered_cells) + of;
+    if (cover.percentOfFootprint(cover.unseen_cells) > params.max_unseen_percent)
+        return "may be covered: the sensor saw nothing in " + std::to_string(cover.unseen_cells) +
+               of;
+    if (hidden_piece >= 0)
+        return "covered: a piece of it (unselected cluster " + std::to_string(hidden_piece) +
+               ") lies under another cluster";
+    return "";
+}
+
+CellIndices unionOf(const CellIndices& cluster, const std::vector<CellIndices>& fragments) {
+    CellIndices cells = cluster;
+    for (const CellIndices& f : fragments) cells.insert(cells.end(), f.begin(), f.end());
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    return cells;
+}
+
 }  // namespace
 
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
-                          const std::vector<Template>& templates, const MatchingParams& params) {
+                          const std::vector<Template>& templates, const MatchingParams& params,
+                          const UnselectedClusters& unselected) {
     MatchResult out;
     const auto start = std::chrono::steady_clock::now();
     if (!isValid(params, &out.message)) return out;
     const int nt = static_cast<int>(templates.size()), nc = static_cast<int>(clusters.size());
+    // Views: the clusters, then each cluster with fragments joined to them.
+    std::vector<std::vector<CellIndices>> fragments(nc);
+    for (int c = 0; c < nc && c < static_cast<int>(unselected.fragments_of.size()); ++c) {
+        for (int f : unselected.fragments_of[c]) fragments[c].push_back(unselected.cells[f]);
+    }
+    std::vector<CellIndices> unions;
+    std::vector<int> union_view(nc, -1);
+    for (int c = 0; params.join_fragments && c < nc; ++c) {
+        if (fragments[c].empty()) continue;
+        union_view[c] = nc + static_cast<int>(unions.size());
+        unions.push_back(unionOf(clusters[c], fragments[c]));
+    }
+    std::vector<CellBox> unselected_box;
+    for (const CellIndices& cells : unselected.cells)
+        unselected_box.push_back(boundingBox(scene, cells));
+    const int nv = nc + static_cast<int>(unions.size());
+    auto cellsOf = [&](int v) -> const CellIndices& {
+        return v < nc ? clusters[v] : unions[v - nc];
+    };
     std::vector<PreparedTemplate> prepared(nt);
-    std::vector<ClusterView> views(nc);
-    std::vector<Alignment> pairs(static_cast<std::size_t>(nt) * nc);
+    std::vector<ClusterView> views(nv);
+    std::vector<Alignment> pairs(static_cast<std::size_t>(nt) * nv);
 
     tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-        tbb::parallel_for(0, nt + nc, [&](int i) {
+        tbb::parallel_for(0, nt + nv, [&](int i) {
             if (i < nt) {
                 prepared[i] = prepareTemplate(templates[i], params);
             } else {
-                views[i - nt] = makeClusterView(scene, clusters[i - nt], params);
+                views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
-        tbb::parallel_for(0, nt * nc, [&](int i) {
+        tbb::parallel_for(0, nt * nv, [&](int i) {
             pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
         });
     });
 
     out.clusters.resize(nc);
+    std::vector<int> chosen_view(nc);
     for (int c = 0; c < nc; ++c) {
         ClusterMatch& m = out.clusters[c];
-        if (!views[c].ok) {
-            m.reason = "cluster too small or degenerate";
-            continue;
-        }
-        for (int t = 0; t < nt; ++t) {
-            const Alignment& a = pairs[static_cast<std::size_t>(c) * nt + t];
-            TemplateScore s;
-            s.template_index = t;
-            s.usable = a.usable && a.disparity.ok;
-            s.converged = a.converged;
-            s.iterations = a.iterations;
-            s.overlap_percent = a.disparity.overlap_percent;
-            s.error_mm = a.disparity.error_mm;
-            s.T_world_part = a.T_world_part;
-            s.message = a.message;
-            if (s.usable && s.overlap_percent >= overlapThreshold(templates[t], params)) {
-                s.cover = checkCover(scene, views[c], prepared[t].points, s.T_world_part,
-                                     params.cover_margin_mm);
-                s.contradicted = s.cover.percentOfFootprint(s.cover.seen_through_cells) >
-                                 params.max_seen_through_percent;
+        int v = c;
+        // The winner's top surface per footprint cell, for the piece tests.
+        auto topOf = [&](const ClusterMatch& w, int view) {
+            const int t = w.pick.template_index;
+            return templateTop(scene, views[view].projection, prepared[t].points,
+                               w.scores[t].T_world_part);
+        };
+        const double up = views[c].projection.towardSensor();
+        std::unordered_map<CellIndex, double> top;
+        if (union_view[c] >= 0) {
+            const int u = union_view[c];
+            ClusterMatch joined = scoreView(scene, views[u], &pairs[static_cast<std::size_t>(u) * nt],
+                                            prepared, templates, params);
+            if (joined.assigned) {
+                top = topOf(joined, u);
+                auto piece = [&](const CellIndices& cells) {
+                    return explains(scene, top, up, cells, params);
+                };
+                // One part only if the union's winner explains each piece on
+                // its own: a part lying on another is never explained by
+                // either's template over both.
+                if (piece(clusters[c]) && std::all_of(fragments[c].begin(), fragments[c].end(), piece)) {
+                    m = std::move(joined);
+                    m.joined_fragments = true;
+                    v = u;
+                }
             }
-            m.scores.push_back(s);
         }
-        rank(m, templates, params);
+        if (v == c) {
+            m = scoreView(scene, views[c], &pairs[static_cast<std::size_t>(c) * nt], prepared,
+                          templates, params);
+            if (m.assigned) top = topOf(m, c);
+        }
+        chosen_view[c] = v;
         if (!m.assigned) continue;
         const int t = m.pick.template_index;
-        m.pick = makePick(c, t, templates[t], m.scores[t], views[c]);
-        const CoverCheck& cover = m.scores[t].cover;
-        m.pick.covered_cells = cover.covered_cells;
-        const bool covered = cover.covered_cells > params.max_covered_cells;
-        m.covered =
-            covered || cover.percentOfFootprint(cover.unseen_cells) > params.max_unseen_percent;
-        m.disparity = std::move(pairs[static_cast<std::size_t>(c) * nt + t].disparity);
-        m.at_edge = nearEdge(scene, clusters[c], params.edge_margin_cells);
+        const std::vector<int> no_fragments;
+        m.hidden_piece = hiddenPiece(scene, top, up, unselected, unselected_box,
+                                     c < static_cast<int>(unselected.fragments_of.size())
+                                         ? unselected.fragments_of[c]
+                                         : no_fragments,
+                                     params);
+        m.pick = makePick(c, t, templates[t], m.scores[t], views[v]);
+        m.pick.covered_cells = m.scores[t].cover.covered_cells;
+        m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
+        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
+        const std::string cover_reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
+        m.covered = !cover_reason.empty();
         if (m.covered) {
-            m.reason = covered ? "covered: another surface lies over " +
-                                     std::to_string(cover.covered_cells) + " of its " +
-                                     std::to_string(cover.footprint_cells) + " cells"
-                               : "may be covered: the sensor saw nothing in " +
-                                     std::to_string(cover.unseen_cells) + " of its " +
-                                     std::to_string(cover.footprint_cells) + " cells";
+            m.reason = cover_reason;
             continue;
         }
         if (m.at_edge) {
@@ -185,7 +307,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             continue;
         }
         ClusterMatch& other = out.clusters[same->cluster];
-        if (views[c].count > views[same->cluster].count) {
+        if (views[v].count > views[chosen_view[same->cluster]].count) {
             other.same_part_as = c;
             other.reason = "the same part as cluster " + std::to_string(c);
             *same = m.pick;
@@ -198,7 +320,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {
         return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
     });
-    out.alignments = nt * nc;
+    out.alignments = nt * nv;
     out.ok = true;
     out.message =
         std::to_string(out.picks.size()) + " of " + std::to_string(nc) + " clusters assigned";

@@ -53,6 +53,13 @@ struct ClusterMatch {
     bool covered = true;    // something lies (or may lie, unseen) over the identified part: no pick
     bool at_edge = true;    // the cluster touches the scan's edge (may be cut): no pick
     int same_part_as = -1;  // another cluster of the same part carries its pick
+    // The match is of the cluster together with all its fragments (one part
+    // split by segmentation): scores, pick and disparity are the union's.
+    bool joined_fragments = false;
+    // An unselected cluster (UnselectedClusters::cells index) the winning
+    // template explains although it is no piece of this match: a piece of the
+    // part under another cluster, so the part is covered. -1 if none.
+    int hidden_piece = -1;
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
     Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge
@@ -68,10 +75,28 @@ struct MatchResult {
     double seconds = 0.0;  // wall time
 };
 
+// The clusters segmentation did not select (they lie under others), which the
+// matcher still uses: as fragments to join, and as evidence of cover.
+struct UnselectedClusters {
+    std::vector<CellIndices> cells;  // each unselected cluster
+    // Per matched cluster: the unselected clusters (indices into cells) under
+    // it and under nothing else (segmentation's SegmentedCluster::fragments).
+    std::vector<std::vector<int>> fragments_of;
+};
+
 // All template x cluster pairs on params.threads workers (TBB). Each pair is
 // computed independently and deterministically into its own slot, so the result
 // does not depend on the thread count.
+//
+// With params.join_fragments, a cluster c with fragments (pieces of the same
+// part split by its own step, like a standing arm's top edge over its base, or
+// a part c lies on) is also matched together with all of them; that union
+// replaces c when its winner explains c and every fragment on its own
+// (explainedPercent >= fragment_explained_percent), else c is matched alone.
+// Whichever wins, if its template also explains another unselected cluster,
+// that is a piece of the part lying under something else: covered, no pick.
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
-                          const std::vector<Template>& templates, const MatchingParams& params);
+                          const std::vector<Template>& templates, const MatchingParams& params,
+                          const UnselectedClusters& unselected = {});
 
 }  // namespace pickcell

@@ -38,6 +38,15 @@ struct MatchingParams {
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
 
+    // --- fragments (match.h): a part split by segmentation, matched whole ---
+    // Off by default: over 100 scenes it adds 51 right picks (knobs become
+    // pickable) but 3 covered parts whose cover hides in a shadow (their own
+    // or the neighbour's), which no check on this view can see yet.
+    bool join_fragments = false;
+    // Share of each piece's cells the union's winner must explain (within
+    // cover_margin_mm of its top surface) for the pieces to be one part, %.
+    double fragment_explained_percent = 90.0;
+
     // --- coarse alignment (no initial guess) ---
     // yaw_sweep: parts resting on the plate, template taught on the same face:
     // rotation about z only. principal_axes: general 3D clouds (any rotation).
@@ -100,6 +109,13 @@ struct MatchingParams {
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");
+        v.flag("join_fragments", join_fragments,
+               "match each cluster together with the clusters only it lies over, as one part "
+               "if its template explains every piece (more parts found, knobs pickable; "
+               "off: see docs/evaluation.md)");
+        v.number("fragment_explained_percent", fragment_explained_percent,
+                 "share of each piece the joined match must explain (within cover_margin_mm)",
+                 0.0, 100.0, "%");
         v.choice("coarse_method", coarse_method,
                  "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
                  "rotation",

@@ -115,6 +115,11 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
     }
     for (const Occlusion& o : selection.occlusions)
         out.clusters[o.upper].occludes.push_back(o.lower);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::vector<int>& by = out.clusters[k].occluded_by;
+        if (by.size() == 1 && out.clusters[static_cast<std::size_t>(by[0])].selected)
+            out.clusters[static_cast<std::size_t>(by[0])].fragments.push_back(static_cast<int>(k));
+    }
     out.occlusions = selection.occlusions;
     out.counts.occluded = out.counts.clusters - out.counts.selected;
     out.ms.total = total.lap();

@@ -33,6 +33,15 @@ struct SegmentedCluster {
     bool selected = false;         // not occluded by any other cluster
     std::vector<int> occluded_by;  // clusters above this one
     std::vector<int> occludes;     // clusters below this one
+    // Clusters under this selected one and under nothing else: pieces of the
+    // same part (a standing arm's top edge over its base, a knob's head over
+    // its foot: the part's own step splits it) or parts this one lies on. The
+    // matcher tells them apart (matching/match.h, fragments).
+    std::vector<int> fragments;
+    // The cluster this one was matched together with as one part (set by the
+    // pick cycle when the matcher joined the fragments; its cells are then in
+    // that cluster's cells too), -1 if none.
+    int joined_into = -1;
 };
 
 struct StageTimings {  // wall-clock ms

@@ -79,15 +79,6 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
     return pairs;
 }
 
-bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap) {
-    if (a.empty() || b.empty()) return false;
-    CellBox o{std::max(a.row_min, b.row_min), std::min(a.row_max, b.row_max),
-              std::max(a.col_min, b.col_min), std::min(a.col_max, b.col_max)};
-    if (o.empty()) return false;
-    if (overlap) *overlap = o;
-    return true;
-}
-
 Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& clusters,
                          const SelectionParams& params, const CellIndices* object_cells) {
     Selection out;

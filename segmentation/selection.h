@@ -31,8 +31,6 @@ struct Occlusion {
     double upper_mean_z = 0.0, lower_mean_z = 0.0;
 };
 
-// Both boxes non-empty and intersecting on both axes; the intersection in *overlap.
-bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap);
 
 struct Selection {
     bool ok = false;

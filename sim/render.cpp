@@ -457,4 +457,39 @@ RenderResult render(const Scene& scene, const PartLibrary& library, const Sensor
     return out;
 }
 
+std::vector<Eigen::Vector3f> topSilhouette(const PartModel& part,
+                                           const Eigen::Isometry3d& T_world_part,
+                                           const pickcell::RangeMap& grid) {
+    std::vector<Eigen::Vector3f> out;
+    const GridSpec& g = grid.grid;
+    if (grid.empty() || g.x_spacing_mm == 0.0 || grid.row_info.size() != std::size_t(grid.rows()))
+        return out;
+    const Mesh mesh = transformed(part.mesh, T_world_part);
+    if (mesh.vertices.empty()) return out;
+    Eigen::Vector3f lo = mesh.vertices.front(), hi = lo;
+    for (const Eigen::Vector3f& v : mesh.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+    }
+    // Columns under the part's x extent; rows whose y lies in its y extent.
+    const double c_a = (lo.x() - g.x_origin_mm) / g.x_spacing_mm;
+    const double c_b = (hi.x() - g.x_origin_mm) / g.x_spacing_mm;
+    const int c0 = std::max(0, int(std::floor(std::min(c_a, c_b))) - 1);
+    const int c1 = std::min(grid.cols() - 1, int(std::ceil(std::max(c_a, c_b))) + 1);
+    const RayScene rays(sharedDevice(), {&mesh}, {}, false);
+    const float z_above = hi.z() + 10.0f, depth = hi.z() - lo.z() + 20.0f;
+    std::vector<std::vector<Eigen::Vector3f>> per_row(static_cast<std::size_t>(grid.rows()));
+    tbb::parallel_for(0, grid.rows(), [&](int r) {
+        const float y = float(grid.row_info[static_cast<std::size_t>(r)].y_mm);
+        if (y < lo.y() - 1.0f || y > hi.y() + 1.0f) return;
+        for (int c = c0; c <= c1; ++c) {
+            const float x = float(g.x_origin_mm + c * g.x_spacing_mm);
+            const Hit h = rays.intersect({x, y, z_above}, {0, 0, -1}, 0.0f, depth);
+            if (h.hit) per_row[static_cast<std::size_t>(r)].emplace_back(x, y, z_above - h.t);
+        }
+    });
+    for (const auto& row : per_row) out.insert(out.end(), row.begin(), row.end());
+    return out;
+}
+
 }  // namespace pickcell::sim

@@ -26,4 +26,14 @@ struct RenderResult {
 RenderResult render(const Scene& scene, const PartLibrary& library, const SensorParams& p,
                     uint64_t seed);
 
+// The part seen straight down, with no sensor: no shadows, no occlusion, no
+// noise. For every cell of `grid`'s organisation (x from its GridSpec column,
+// y from the row's y_mm) under the posed part, the point (x, y, highest z of
+// the mesh there); cells the part does not cover give nothing. This is the
+// part's full silhouette with its top surface: what a template needs to see
+// what lies over a flank the sensor could not scan (matching/cover_check.h).
+std::vector<Eigen::Vector3f> topSilhouette(const PartModel& part,
+                                           const Eigen::Isometry3d& T_world_part,
+                                           const pickcell::RangeMap& grid);
+
 }  // namespace pickcell::sim

@@ -38,6 +38,12 @@ struct Template {
     // Extra or alternative points (template frame, mm). The matcher uses the
     // union of map's valid cells and these.
     std::vector<Eigen::Vector3f> points;
+    // The part's full silhouette seen straight down, one point per grid cell
+    // it covers with its highest z there (template frame, mm), flanks and
+    // self-shadowed faces included: known for templates made from a model,
+    // empty for taught scans. The matcher looks for cover over it, so a
+    // neighbour leaning over a flank the scan never saw is still found.
+    std::vector<Eigen::Vector3f> silhouette;
     Symmetry symmetry;
     std::vector<Eigen::Isometry3d> grasps;  // T_part_grasp, template frame, mm
     // Per-template overrides of MatchingParams' thresholds.

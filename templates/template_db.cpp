@@ -34,17 +34,31 @@ std::string readFile(const std::string& path) {
     return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+pcl::PointCloud<pcl::PointXYZ> unorganised(const std::vector<Eigen::Vector3f>& points) {
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    for (const Eigen::Vector3f& p : points) cloud.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    return cloud;
+}
+
+std::vector<Eigen::Vector3f> finitePoints(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+    std::vector<Eigen::Vector3f> points;
+    for (const pcl::PointXYZ& p : cloud) {
+        if (std::isfinite(p.z)) points.emplace_back(p.x, p.y, p.z);
+    }
+    return points;
+}
+
+std::string pcdBytes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::string& tmp_path);
+
 // The template's points as a PCD: organised (its map) or, for a points-only
 // template, unorganised.
 std::string pcdBytes(const Template& t, const std::string& tmp_path) {
-    pcl::PointCloud<pcl::PointXYZ> cloud;
-    if (!t.map.empty()) {
-        cloud = toPcl(t.map);
-    } else {
-        for (const Eigen::Vector3f& p : t.points)
-            cloud.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-    }
+    const pcl::PointCloud<pcl::PointXYZ> cloud = t.map.empty() ? unorganised(t.points) : toPcl(t.map);
     if (cloud.empty()) throw Error("template of part '" + t.part + "' has no points");
+    return pcdBytes(cloud, tmp_path);
+}
+
+std::string pcdBytes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::string& tmp_path) {
     const pcl::console::VERBOSITY_LEVEL old = pcl::console::getVerbosityLevel();
     pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
     int rc = -1;
@@ -70,11 +84,14 @@ void loadTemplateFile(TemplateEntry& e, const std::string& path, const YAML::Nod
                                g["y_origin_mm"].as<double>(), g["y_spacing_mm"].as<double>()};
         }
     } else {
-        for (const pcl::PointXYZ& p : cloud) {
-            if (std::isfinite(p.z)) e.tmpl.points.emplace_back(p.x, p.y, p.z);
-        }
+        e.tmpl.points = finitePoints(cloud);
     }
 }
+
+// A file named by the index, inside the database, matching its checksum.
+std::string checkedFile(const std::string& dir, const std::string& file,
+                        const std::string& checksum, const std::string& index, std::size_t k,
+                        const YAML::Node& n);
 
 // Throws FileError "index: template N (part P): what".
 [[noreturn]] void badEntry(const std::string& index, std::size_t k, const YAML::Node& node,
@@ -142,20 +159,39 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
         (*e.tmpl.min_overlap_percent < 0 || *e.tmpl.min_overlap_percent > 100)) {
         badEntry(index, k, n, "'min_overlap_percent' must lie in [0, 100]");
     }
-    const std::string path = (fs::path(dir) / e.file).string();
-    if (!fs::is_regular_file(path)) badEntry(index, k, n, "file '" + e.file + "' is missing");
-    const std::string checksum = n["checksum_fnv1a64"].as<std::string>("");
-    const std::string bytes = readFile(path);
-    if (checksum != fnv1a64Hex(bytes.data(), bytes.size())) {
-        badEntry(index, k, n, "file '" + e.file + "' does not match its checksum (corrupt)");
-    }
+    const std::string path =
+        checkedFile(dir, e.file, n["checksum_fnv1a64"].as<std::string>(""), index, k, n);
     try {
         loadTemplateFile(e, path, n);
     } catch (const YAML::Exception&) {
         badEntry(index, k, n, "'grid' must hold x/y origin and spacing in mm");
     }
     if (templatePoints(e.tmpl).empty()) badEntry(index, k, n, "template has no points");
+    if (n["silhouette"]) {
+        e.silhouette_file = n["silhouette"].as<std::string>("");
+        const std::string s_path =
+            checkedFile(dir, e.silhouette_file,
+                        n["silhouette_checksum_fnv1a64"].as<std::string>(""), index, k, n);
+        e.tmpl.silhouette = finitePoints(loadPcdCloud(s_path));
+        if (e.tmpl.silhouette.empty()) badEntry(index, k, n, "silhouette has no points");
+    }
     return e;
+}
+
+std::string checkedFile(const std::string& dir, const std::string& file,
+                        const std::string& checksum, const std::string& index, std::size_t k,
+                        const YAML::Node& n) {
+    if (file.empty() || file.find('/') != std::string::npos ||
+        file.find("..") != std::string::npos) {
+        badEntry(index, k, n, "'" + file + "' must be a plain file name inside the database");
+    }
+    const std::string path = (fs::path(dir) / file).string();
+    if (!fs::is_regular_file(path)) badEntry(index, k, n, "file '" + file + "' is missing");
+    const std::string bytes = readFile(path);
+    if (checksum != fnv1a64Hex(bytes.data(), bytes.size())) {
+        badEntry(index, k, n, "file '" + file + "' does not match its checksum (corrupt)");
+    }
+    return path;
 }
 
 }  // namespace
@@ -260,6 +296,12 @@ int TemplateDatabase::add(TemplateEntry e) {
     if (e.pickcell_version.empty()) e.pickcell_version = kVersion;
     const std::string path = (fs::path(dir_) / e.file).string();
     writeFileAtomically(path, pcdBytes(e.tmpl, path + ".pcl-tmp"));
+    e.silhouette_file.clear();
+    if (!e.tmpl.silhouette.empty()) {
+        e.silhouette_file = safe + "-" + std::to_string(id) + "-silhouette.pcd";
+        const std::string s_path = (fs::path(dir_) / e.silhouette_file).string();
+        writeFileAtomically(s_path, pcdBytes(unorganised(e.tmpl.silhouette), s_path + ".pcl-tmp"));
+    }
     entries_.push_back(std::move(e));
     writeIndex();
     return id;
@@ -271,9 +313,12 @@ void TemplateDatabase::remove(int id) {
     if (it == entries_.end())
         throw Error("template database " + dir_ + " has no template " + std::to_string(id));
     const std::string file = (fs::path(dir_) / it->file).string();
+    const std::string silhouette =
+        it->silhouette_file.empty() ? "" : (fs::path(dir_) / it->silhouette_file).string();
     entries_.erase(it);
     writeIndex();  // the index forgets it first; an orphan file is harmless
     fs::remove(file);
+    if (!silhouette.empty()) fs::remove(silhouette);
 }
 
 void TemplateDatabase::writeIndex() const {
@@ -311,6 +356,12 @@ void TemplateDatabase::writeIndex() const {
                 << YAML::Value << g.x_spacing_mm << YAML::Key << "y_origin_mm" << YAML::Value
                 << g.y_origin_mm << YAML::Key << "y_spacing_mm" << YAML::Value << g.y_spacing_mm
                 << YAML::EndMap;
+        }
+        if (!e.silhouette_file.empty()) {
+            const std::string s_bytes = readFile((fs::path(dir_) / e.silhouette_file).string());
+            out << YAML::Key << "silhouette" << YAML::Value << e.silhouette_file;
+            out << YAML::Key << "silhouette_checksum_fnv1a64" << YAML::Value
+                << fnv1a64Hex(s_bytes.data(), s_bytes.size());
         }
         if (!e.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
             out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.T_template_model);

@@ -87,6 +87,11 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
     std::vector<std::map<int, int>> cluster_counts(clusters.size());
     std::vector<int> pieces(n_parts, 0), held(n_parts, 0);
     for (std::size_t k = 0; k < clusters.size(); ++k) {
+        // A fragment the matcher joined to a cluster is counted in that one.
+        if (clusters[k].joined_into >= 0) {
+            ++s.joined_fragments;
+            continue;
+        }
         cluster_counts[k] = partCounts(truth, clusters[k].cells);
         cluster_part[k] = majorityPart(truth, clusters[k].cells);
         for (const auto& [label, c] : cluster_counts[k]) held[static_cast<std::size_t>(label)] += c;
@@ -153,7 +158,7 @@ Spread spread(std::vector<double> values) {
 
 nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
     int pickable = 0, found = 0, selected = 0, covered = 0, identified = 0, misidentified = 0,
-        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0;
+        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0;
     std::vector<double> err_mm, err_deg, cycle;
     std::map<std::string, std::vector<double>> stages;
     nlohmann::json false_list = nlohmann::json::array();
@@ -168,6 +173,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
         unassigned += s.unassigned;
         over += s.over_segmented;
         under += s.under_segmented;
+        joined += s.joined_fragments;
         picks += s.picks;
         failed += s.cycle_ok ? 0 : 1;
         err_mm.insert(err_mm.end(), s.pose_error_mm.begin(), s.pose_error_mm.end());
@@ -204,6 +210,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
             {"covered_selected", covered},
             {"over_segmented", over},
             {"under_segmented", under},
+            {"joined_fragments", joined},
             {"identified", identified},
             {"misidentified", misidentified},
             {"identification_rate", ratio(identified, selected)},
@@ -245,6 +252,7 @@ std::string summaryTable(const std::vector<SceneScore>& scenes) {
     row("selected clusters of covered parts", std::to_string(j["covered_selected"].get<int>()));
     row("over- / under-segmented", std::to_string(j["over_segmented"].get<int>()) + " / " +
                                        std::to_string(j["under_segmented"].get<int>()));
+    row("fragments joined by the matcher", std::to_string(j["joined_fragments"].get<int>()));
     out += "identification (selected clusters)\n";
     row("correct / wrong / unassigned", std::to_string(j["identified"].get<int>()) + " / " +
                                             std::to_string(j["misidentified"].get<int>()) + " / " +

@@ -49,6 +49,7 @@ struct SceneScore {
     int pickable_found = 0;     // pickable parts that are exactly one selected cluster
     int over_segmented = 0;     // parts split over two or more clusters
     int under_segmented = 0;    // selected clusters holding two or more parts
+    int joined_fragments = 0;   // clusters the matcher joined to another (one part)
     int covered_selected = 0;   // selected clusters whose part is covered
     int identified = 0;         // selected clusters matched as their true part
     int misidentified = 0;      // ... matched as another part, or matched while no part

@@ -129,6 +129,8 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
         pt.drops_on_face = static_cast<int>(f.poses.size());
         pt.entry.tmpl.part = part.name;
         pt.entry.tmpl.map = cutCluster(map, cells);
+        // From the model, what the scan cannot give: the whole silhouette.
+        pt.entry.tmpl.silhouette = sim::topSilhouette(part, f.poses.front(), map);
         pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, f.poses.front());
         pt.entry.face = "face-" + std::to_string(out.templates.size() + 1) + " (" +
                         std::to_string(f.poses.size()) + "/" + std::to_string(params.drops) +

@@ -1,5 +1,6 @@
 #include "app/cell/pick_cycle.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -60,6 +61,33 @@ CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate) {
     return m;
 }
 
+namespace {
+
+// A selected cluster matched together with its fragments becomes their union
+// (cells, box, mean z); the fragments point to it. Everything after matching
+// (result.json, overlay, evaluation) then sees the part as one cluster.
+void joinMatchedFragments(const RangeMap& map, CycleOutcome& out) {
+    std::vector<SegmentedCluster>& clusters = out.segmentation.clusters;
+    for (std::size_t m = 0; m < out.matching.clusters.size(); ++m) {
+        if (!out.matching.clusters[m].joined_fragments) continue;
+        const int k = out.selected[m];
+        SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+        for (int f : c.fragments) {
+            SegmentedCluster& piece = clusters[static_cast<std::size_t>(f)];
+            piece.joined_into = k;
+            c.cells.insert(c.cells.end(), piece.cells.begin(), piece.cells.end());
+        }
+        std::sort(c.cells.begin(), c.cells.end());
+        c.cells.erase(std::unique(c.cells.begin(), c.cells.end()), c.cells.end());
+        c.box = boundingBox(map, c.cells);
+        double sum = 0.0;
+        for (CellIndex i : c.cells) sum += map[i].z;
+        c.mean_z_mm = c.cells.empty() ? 0.0 : sum / static_cast<double>(c.cells.size());
+    }
+}
+
+}  // namespace
+
 CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const CellConfig& config,
                           const std::string& source) {
     CycleOutcome out;
@@ -80,22 +108,38 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         return out;
     }
     // Only selected clusters are matched: an occluded part is never a pick.
+    // The unselected ones go along: a selected cluster's fragments may be the
+    // rest of its part, and a piece of a part under another cluster makes
+    // that part covered (matching/match.h).
+    const std::vector<SegmentedCluster>& clusters = out.segmentation.clusters;
     std::vector<CellIndices> selected;
-    for (std::size_t k = 0; k < out.segmentation.clusters.size(); ++k) {
-        if (!out.segmentation.clusters[k].selected) continue;
-        selected.push_back(out.segmentation.clusters[k].cells);
-        out.selected.push_back(static_cast<int>(k));
+    UnselectedClusters unselected;
+    std::vector<int> unselected_index(clusters.size(), -1);
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        if (clusters[k].selected) {
+            selected.push_back(clusters[k].cells);
+            out.selected.push_back(static_cast<int>(k));
+        } else {
+            unselected_index[k] = static_cast<int>(unselected.cells.size());
+            unselected.cells.push_back(clusters[k].cells);
+        }
+    }
+    for (int k : out.selected) {
+        unselected.fragments_of.emplace_back();
+        for (int f : clusters[static_cast<std::size_t>(k)].fragments)
+            unselected.fragments_of.back().push_back(unselected_index[static_cast<std::size_t>(f)]);
     }
     if (models.templates.empty()) {
         out.message = out.report.error = "no templates: the cell cannot identify any part";
         return out;
     }
-    out.matching = matchClusters(map, selected, models.templates, config.matching);
+    out.matching = matchClusters(map, selected, models.templates, config.matching, unselected);
     out.report.stage_ms["matching"] = out.matching.seconds * 1000.0;
     if (!out.matching.ok) {
         out.message = out.report.error = "matching failed: " + out.matching.message;
         return out;
     }
+    joinMatchedFragments(map, out);
     int id = 0;
     for (const Pick& p : out.matching.picks) {
         RobotPick rp;
@@ -136,7 +180,8 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
     std::vector<OverlayCluster> overlay_clusters(seg.clusters.size());
     for (std::size_t k = 0; k < seg.clusters.size(); ++k) {
         const SegmentedCluster& c = seg.clusters[k];
-        overlay_clusters[k].cells = c.cells;
+        // A joined fragment is drawn as part of the cluster it was joined to.
+        if (c.joined_into < 0) overlay_clusters[k].cells = c.cells;
         overlay_clusters[k].state =
             c.selected ? OverlayCluster::State::kUnassigned : OverlayCluster::State::kOccluded;
         clusters.push_back({{"index", k},
@@ -145,6 +190,7 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                             {"occluded_by", c.occluded_by},
                             {"mean_z_mm", round4(c.mean_z_mm)},
                             {"box", {c.box.row_min, c.box.col_min, c.box.row_max, c.box.col_max}}});
+        if (c.joined_into >= 0) clusters[k]["joined_into"] = c.joined_into;
     }
     for (std::size_t m = 0; m < outcome.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = outcome.matching.clusters[m];

@@ -3,6 +3,7 @@
 // function of the seed; only the timings vary from run to run.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -92,10 +93,12 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
         const CoverCheck& cover = cycle.matching.clusters[p.cluster].scores[p.template_index].cover;
         spdlog::debug(
             "  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg, OF {:.1f}, EF {:.3f}, "
-            "covered {} through {} unseen {:.1f} % {}",
+            "covered {} through {} unseen {:.1f} % silhouette unseen {:.1f} %{} {}",
             c.pick_id, c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm, c.error_deg,
             p.overlap_percent, p.error_mm, cover.covered_cells, cover.seen_through_cells,
-            cover.percentOfFootprint(cover.unseen_cells), c.false_reason);
+            cover.percentOfFootprint(cover.unseen_cells),
+            100.0 * cover.silhouette_unseen_cells / std::max(1, cover.silhouette_cells),
+            cycle.matching.clusters[p.cluster].joined_fragments ? " joined" : "", c.false_reason);
     }
 }
 

@@ -112,6 +112,32 @@ TEST(CoverCheck, SurfacesWithinTheMarginAreNotCovers) {
     EXPECT_EQ(s.check(cluster, 0.5).covered_cells, 100);
 }
 
+// The scan saw the square's top only; the model knows 2 more cells of flank on
+// every side (its silhouette, rows/cols [18, 42)). A neighbour lying over the
+// flank at cols [40, 44) is found over the silhouette (shrunk by one cell:
+// cols 40, 20 rows), not over the scanned points; one beside it is no cover.
+TEST(CoverCheck, TheSilhouetteFindsCoverOverAFlankTheScanMissed) {
+    SquareScene s;
+    std::vector<Eigen::Vector3f> silhouette;
+    for (int r = 18; r < 42; ++r) {
+        for (int c = 18; c < 42; ++c) silhouette.emplace_back(c * kCell, r * kCell, 5.0f);
+    }
+    s.lay(20, 40, 40, 44, 9.0f);
+    const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+    const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+    EXPECT_EQ(checkCover(s.map, view, s.template_points, I, 1.0).covered_cells, 0);
+    const CoverCheck c = checkCover(s.map, view, s.template_points, I, 1.0, silhouette);
+    EXPECT_EQ(c.covered_cells, 20);
+    EXPECT_EQ(c.footprint_cells, 400);  // the other counts stay on the scanned points
+
+    SquareScene beside;
+    beside.lay(20, 40, 42, 50, 9.0f);
+    const ClusterView beside_view = makeClusterView(beside.map, beside.part, MatchingParams{});
+    EXPECT_EQ(checkCover(beside.map, beside_view, beside.template_points, I, 1.0, silhouette)
+                  .covered_cells,
+              0);
+}
+
 // Seen-through cells: where the sensor saw a surface below the aligned template.
 TEST(CoverCheck, CountsCellsWhereTheSensorSawBelowTheTemplate) {
     SquareScene s;

@@ -59,6 +59,15 @@ TEST_F(SegmentTest, EachPartIsOneClusterAndTheCoveredOneIsOccluded) {
             ASSERT_EQ(cl.occluded_by.size(), 1u);
             EXPECT_EQ(part_of_cluster[cl.occluded_by[0]], 3);
         }
+        // Part 2 lies under part 3 only: a fragment of 3's cluster for the
+        // matcher to join or not (here: another part, so not).
+        if (part == 3) {
+            ASSERT_EQ(cl.fragments.size(), 1u);
+            EXPECT_EQ(part_of_cluster[cl.fragments[0]], 2);
+        } else {
+            EXPECT_TRUE(cl.fragments.empty()) << "part " << part;
+        }
+        EXPECT_EQ(cl.joined_into, -1);
     }
     EXPECT_EQ(res.counts.clusters, 4);
     EXPECT_EQ(res.counts.selected, 3);

@@ -120,6 +120,30 @@ TEST_F(KnownScene, LaserShadowLiesBesideTheBoxAwayFromTheLaser) {
     EXPECT_GT(dark, 100);
 }
 
+// The box seen straight down with no sensor: every grid cell inside its
+// 40 x 25 mm top, at its height, shadows and occlusion notwithstanding.
+TEST_F(KnownScene, TopSilhouetteIsTheWholeTopAtItsHeight) {
+    const RenderResult out = render(scene, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const pickcell::RangeMap map = pickcell::toRangeMap(out.recording);
+    const std::vector<Eigen::Vector3f> top =
+        topSilhouette(library.at("box"), scene.parts[0].T_world_part, map);
+    int inside = 0;
+    for (int r = 0; r < map.rows(); ++r) {
+        const double y = map.row_info[r].y_mm;
+        for (int c = 0; c < map.cols(); ++c) {
+            const double x = map.grid.x_origin_mm + c * map.grid.x_spacing_mm;
+            inside += analyticZ(x, y) == 12.0 ? 1 : 0;
+        }
+    }
+    ASSERT_GT(inside, 1000);
+    EXPECT_EQ(static_cast<int>(top.size()), inside);
+    for (const Eigen::Vector3f& p : top) {
+        ASSERT_NEAR(p.z(), 12.0, 1e-3);
+        ASSERT_EQ(analyticZ(p.x(), p.y()), 12.0) << p.transpose();
+    }
+}
+
 TEST_F(KnownScene, SameSeedGivesIdenticalBytesAndAnotherSeedDoesNot) {
     const SensorParams noisy = testing::smallSensor();  // every imperfection on
     const RenderResult a = render(scene, library, noisy, 7);

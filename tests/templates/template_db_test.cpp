@@ -112,6 +112,40 @@ TEST_F(Database, CorruptTemplateFileIsNamed) {
         << err;
 }
 
+// A model template's silhouette travels in its own file, checked like the cut.
+TEST_F(Database, SilhouetteRoundTripsAndIsChecked) {
+    TemplateEntry e;
+    e.tmpl = washer();
+    for (int k = 0; k < 50; ++k) e.tmpl.silhouette.emplace_back(0.1f * k, 0.25f, 3.0f + 0.01f * k);
+    {
+        TemplateDatabase db = TemplateDatabase::openOrCreate(dir_);
+        db.add(e);
+        TemplateEntry scanned;
+        scanned.tmpl = washer();
+        db.add(scanned);
+    }
+    {
+        const TemplateDatabase db = TemplateDatabase::open(dir_);
+        ASSERT_EQ(db.entries().size(), 2u);
+        EXPECT_EQ(db.entries()[0].silhouette_file, "washer-1-silhouette.pcd");
+        EXPECT_EQ(db.entries()[0].tmpl.silhouette, e.tmpl.silhouette);  // lossless
+        EXPECT_TRUE(db.entries()[1].silhouette_file.empty());
+        EXPECT_TRUE(db.entries()[1].tmpl.silhouette.empty());
+    }
+    std::string bytes = read("washer-1-silhouette.pcd");
+    bytes[bytes.size() - 5] ^= 0x55;
+    write("washer-1-silhouette.pcd", bytes);
+    const std::string err = openError();
+    EXPECT_NE(err.find("file 'washer-1-silhouette.pcd' does not match its checksum"),
+              std::string::npos)
+        << err;
+    fs::remove_all(dir_);
+    TemplateDatabase db = TemplateDatabase::openOrCreate(dir_);
+    db.add(e);
+    db.remove(1);
+    EXPECT_FALSE(fs::exists(dir_ / "washer-1-silhouette.pcd"));
+}
+
 TEST_F(Database, HalfWrittenDatabaseIsRefusedAndThePreviousStateSurvives) {
     TemplateDatabase db = TemplateDatabase::openOrCreate(dir_);
     TemplateEntry e;

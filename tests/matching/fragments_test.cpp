@@ -1,0 +1,170 @@
+// Fragments (matching/match.h): a part split by its own step is matched as
+// one cluster; a part lying on another is not joined to it; a piece of a
+// matched part found under another cluster makes the part covered.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "matching/match.h"
+
+namespace pickcell {
+namespace {
+
+constexpr double kCell = 0.5;  // mm per cell, both axes
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// A step block, 20 rows x 30 cols of cells: a base 3 mm high (cols 0-19), a
+// column the sensor cannot see (the step's shadow, col 20) and a bar 12 mm
+// high (cols 21-29). Segmentation splits it into bar and base.
+float stepHeight(int col) { return col < 20 ? 3.0f : col == 20 ? kNaN : 12.0f; }
+
+Template stepTemplate() {
+    Template t;
+    t.part = "step";
+    t.id = 1;
+    t.map = RangeMap(20, 30);
+    t.map.grid = {0.0, kCell, 0.0, kCell};
+    for (int r = 0; r < 20; ++r) {
+        for (int c = 0; c < 30; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c)};
+    }
+    return t;
+}
+
+// A flat square template, n x n cells, z high.
+Template squareTemplate(const char* part, int id, int n, float z) {
+    Template t;
+    t.part = part;
+    t.id = id;
+    t.map = RangeMap(n, n);
+    t.map.grid = {0.0, kCell, 0.0, kCell};
+    for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < n; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), z};
+    }
+    return t;
+}
+
+// An 80 x 80 plate (z 0) holding objects drawn into it cell by cell.
+struct PlateScene {
+    RangeMap map{80, 80};
+    PlateScene() {
+        for (int r = 0; r < 80; ++r) {
+            for (int c = 0; c < 80; ++c) set(r, c, 0.0f);
+        }
+    }
+    void set(int r, int c, float z) { map.at(r, c) = {float(c * kCell), float(r * kCell), z}; }
+    // Cells of rows [r0, r1) x cols [c0, c1) whose height is z.
+    CellIndices cellsAt(int r0, int r1, int c0, int c1, float z) const {
+        CellIndices out;
+        for (int r = r0; r < r1; ++r) {
+            for (int c = c0; c < c1; ++c) {
+                if (map.at(r, c).z == z) out.push_back(map.index(r, c));
+            }
+        }
+        return out;
+    }
+};
+
+// The step block at rows [20, 40), cols [20, 50): the template shifted by (10, 10) mm.
+PlateScene stepScene() {
+    PlateScene s;
+    for (int r = 0; r < 20; ++r) {
+        for (int c = 0; c < 30; ++c) s.set(20 + r, 20 + c, stepHeight(c));
+    }
+    return s;
+}
+
+// One thread, no edge margin (small scenes), fragments joined (off by default).
+MatchingParams smallSceneParams() {
+    MatchingParams params;
+    params.threads = 1;
+    params.edge_margin_cells = 0;
+    params.join_fragments = true;
+    return params;
+}
+
+double translationError(const Pick& p, const Eigen::Vector3d& truth) {
+    return (p.T_world_part.translation() - truth).norm();
+}
+
+TEST(Fragments, ThePiecesOfOnePartAreMatchedAsOne) {
+    const PlateScene s = stepScene();
+    const CellIndices bar = s.cellsAt(20, 40, 41, 50, 12.0f);
+    const CellIndices base = s.cellsAt(20, 40, 20, 40, 3.0f);
+    ASSERT_EQ(bar.size(), 180u);
+    ASSERT_EQ(base.size(), 400u);
+    const UnselectedClusters unselected{{base}, {{0}}};
+    const MatchResult m = matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(), unselected);
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_TRUE(m.clusters[0].joined_fragments);
+    EXPECT_FALSE(m.clusters[0].covered);
+    EXPECT_LT(translationError(m.picks[0], {10.0, 10.0, 0.0}), 0.05);
+    EXPECT_GT(m.picks[0].overlap_percent, 95.0);
+
+    MatchingParams alone = smallSceneParams();
+    alone.join_fragments = false;
+    const MatchResult a = matchClusters(s.map, {bar}, {stepTemplate()}, alone, unselected);
+    ASSERT_TRUE(a.ok);
+    EXPECT_FALSE(a.clusters[0].joined_fragments);
+}
+
+// A small square lies on a large one: the large one is under the small one
+// only (a fragment of it), but neither template explains both pieces.
+TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
+    PlateScene s;
+    for (int r = 10; r < 50; ++r) {
+        for (int c = 10; c < 50; ++c) s.set(r, c, 5.0f);  // large: 40 x 40 cells, 5 mm
+    }
+    for (int r = 20; r < 34; ++r) {
+        for (int c = 20; c < 34; ++c) s.set(r, c, 6.5f);  // small: 14 x 14 cells, 1.5 mm on it
+    }
+    const CellIndices small = s.cellsAt(20, 34, 20, 34, 6.5f);
+    const CellIndices large = s.cellsAt(10, 50, 10, 50, 5.0f);
+    const std::vector<Template> templates = {squareTemplate("small", 1, 14, 1.5f),
+                                             squareTemplate("large", 2, 40, 5.0f)};
+    const MatchResult m = matchClusters(s.map, {small}, templates, smallSceneParams(),
+                                        UnselectedClusters{{large}, {{0}}});
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_FALSE(m.clusters[0].joined_fragments);
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_EQ(m.picks[0].part, "small");
+    EXPECT_LT(translationError(m.picks[0], {10.0, 10.0, 5.0}), 0.05);
+    // It is the piece test that keeps them apart: the large template fits the
+    // union within max_error_mm (the small part is thin), so without the test
+    // the union is taken as the large part.
+    MatchingParams no_test = smallSceneParams();
+    no_test.fragment_explained_percent = 0.0;
+    const MatchResult joined =
+        matchClusters(s.map, {small}, templates, no_test, UnselectedClusters{{large}, {{0}}});
+    EXPECT_TRUE(joined.clusters[0].joined_fragments);
+}
+
+// Segmentation found the step block's base in two pieces: the near one under
+// the bar only (a fragment), the far one under another cluster (not drawn:
+// all that matters is that it is no fragment of the bar). The joined match
+// explains the far piece too: a piece of the part lies under something else,
+// the part is covered.
+TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
+    const PlateScene s = stepScene();
+    const CellIndices bar = s.cellsAt(20, 40, 41, 50, 12.0f);
+    const CellIndices near_piece = s.cellsAt(20, 40, 24, 40, 3.0f);
+    const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
+    const std::vector<Template> templates = {stepTemplate()};
+    const MatchResult alone = matchClusters(s.map, {bar}, templates, smallSceneParams(),
+                                            UnselectedClusters{{near_piece}, {{0}}});
+    ASSERT_EQ(alone.picks.size(), 1u) << alone.clusters[0].reason;
+    EXPECT_TRUE(alone.clusters[0].joined_fragments);
+
+    const MatchResult m = matchClusters(s.map, {bar}, templates, smallSceneParams(),
+                                        UnselectedClusters{{near_piece, far_piece}, {{0}}});
+    ASSERT_TRUE(m.ok) << m.message;
+    EXPECT_TRUE(m.clusters[0].assigned);
+    EXPECT_TRUE(m.clusters[0].covered);
+    EXPECT_EQ(m.clusters[0].hidden_piece, 1);
+    EXPECT_TRUE(m.picks.empty());
+}
+
+}  // namespace
+}  // namespace pickcell
