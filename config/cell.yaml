@@ -125,7 +125,7 @@ matching:
   # order of the picks (highest | best)
   pick_order: highest
   # a surface this much above the aligned template covers it ([0, 100] mm)
-  cover_margin_mm: 1
+  cover_margin_mm: 0.5
   # covered cells of the aligned template above which a cluster is not picked ([0, 1000000] cells)
   max_covered_cells: 2
   # an aligned template the sensor saw through in more of its footprint is no candidate ([0, 100] %)

@@ -20,8 +20,10 @@ struct MatchingParams {
     // --- safety gate (matching/cover_check.h) ---
     // A cluster whose aligned template has more than max_covered_cells cells
     // under another surface (nearer the sensor by more than cover_margin_mm)
-    // is covered: no pick.
-    double cover_margin_mm = 1.0;
+    // is covered: no pick. 0.5 mm (25 sigma of the range noise): at 1 mm two
+    // blobs whose neighbours rest 0.5-1 mm over their flank were picked
+    // (100 scenes: 2 false picks fewer, 2 right picks fewer than at 1 mm).
+    double cover_margin_mm = 0.5;
     int max_covered_cells = 2;
     // An aligned template over whose footprint the sensor saw a surface
     // farther away (by cover_margin_mm) in more than this share of its cells
