@@ -26,8 +26,8 @@ InBox pointsInBox(const RangeMap& map, const CellIndices& cells, const CellBox& 
 
 std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
                                                const std::vector<CellIndices>& clusters,
-                                               const CellIndices* object_cells,
-                                               int max_gap_cells) {
+                                               const CellIndices* object_cells, int max_gap_cells,
+                                               const std::vector<uint8_t>* grow) {
     const int rows = map.rows(), cols = map.cols();
     const std::size_t n_cells = static_cast<std::size_t>(rows) * cols;
     // Multi-source breadth-first growth from every cluster at once through the
@@ -49,13 +49,22 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
     if (object_cells) {
         for (CellIndex i : *object_cells) owner[static_cast<std::size_t>(i)] = kObject;
     }
-    std::vector<CellIndex> queue;
-    std::size_t total = 0;
-    for (const CellIndices& cells : clusters) total += cells.size();
-    queue.reserve(total);
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         for (CellIndex i : clusters[k]) owner[static_cast<std::size_t>(i)] = static_cast<uint16_t>(k);
-        queue.insert(queue.end(), clusters[k].begin(), clusters[k].end());
+    }
+    // Fronts start at the boundary cells of the clusters that grow (a cell
+    // whose 4 neighbours are all its own cluster's can reach nothing).
+    std::vector<CellIndex> queue;
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        if (grow && !(*grow)[k]) continue;
+        for (CellIndex cell : clusters[k]) {
+            const std::size_t i = static_cast<std::size_t>(cell);
+            const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+            const bool inner = r > 0 && r + 1 < rows && c > 0 && c + 1 < cols &&
+                               owner[i - cols] == k && owner[i + cols] == k &&
+                               owner[i - 1] == k && owner[i + 1] == k;
+            if (!inner) queue.push_back(cell);
+        }
     }
     for (std::size_t head = 0; head < queue.size(); ++head) {
         const std::size_t i = static_cast<std::size_t>(queue[head]);
@@ -94,8 +103,16 @@ Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& cl
     for (int i = 0; i < n; ++i) boxes[i] = boundingBox(map, clusters[i]);
     const bool by_contact = params.max_contact_gap_cells > 0;
     std::vector<std::pair<int, int>> touching;
-    if (by_contact)
-        touching = touchingPairs(map, clusters, object_cells, params.max_contact_gap_cells);
+    if (by_contact) {
+        // Only clusters whose box meets another's can be compared at all.
+        std::vector<uint8_t> grow(n, 0);
+        for (int i = 0; i < n; ++i) {
+            for (int j = i + 1; j < n; ++j) {
+                if (boxesOverlap(boxes[i], boxes[j])) grow[i] = grow[j] = 1;
+            }
+        }
+        touching = touchingPairs(map, clusters, object_cells, params.max_contact_gap_cells, &grow);
+    }
     for (int i = 0; i < n; ++i) {
         for (int j = i + 1; j < n; ++j) {
             if (by_contact && !std::binary_search(touching.begin(), touching.end(),

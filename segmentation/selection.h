@@ -48,9 +48,14 @@ struct Selection {
 // other clusters' cells never bridge. A part lying on another touches it
 // (directly, or across the shadow it casts on it); two parts apart on the
 // plate do not, whatever their bounding boxes do.
+// grow (per cluster, optional): only these clusters' fronts grow (the others
+// still stop fronts), so a pair of two non-growing clusters is never reported.
+// selectClusters grows the clusters whose box meets another's, the only ones
+// it compares.
 std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
                                                const std::vector<CellIndices>& clusters,
-                                               const CellIndices* object_cells, int max_gap_cells);
+                                               const CellIndices* object_cells, int max_gap_cells,
+                                               const std::vector<uint8_t>* grow = nullptr);
 
 // Disabled, every cluster is selected and no relation is computed.
 // object_cells (the plate subtraction's) lets unclustered object cells bridge
