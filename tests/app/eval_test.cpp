@@ -54,6 +54,28 @@ TEST_F(Eval, ThreeScenesGiveConsistentFiguresAndTheSameMetricsTwice) {
     EXPECT_EQ(a_metrics, b);
 }
 
+// matching.join_fragments end to end: on seeds 2-3 knobs and brackets split
+// at their own walls are matched whole. More parts found and picked than with
+// the option off, none of them false.
+TEST_F(Eval, JoiningFragmentsFindsSplitPartsWithoutFalsePicks) {
+    {
+        std::ofstream(path("join.yaml")) << "matching:\n  join_fragments: true\n";
+    }
+    const std::string args = "eval --scenes 2 --seed 2 --templates " + path("templates") +
+                             " --out " + path("out");
+    const auto off = runPickcell(args + " --json " + path("off.json"));
+    const auto on = runPickcell(args + " --config " + path("join.yaml") + " --json " +
+                                path("on.json"));
+    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    EXPECT_EQ(a["joined_fragments"].get<int>(), 0) << off.output;
+    EXPECT_GT(b["joined_fragments"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    EXPECT_EQ(on.exit_code, 0) << on.output;
+    EXPECT_GT(b["pickable_found"].get<int>(), a["pickable_found"].get<int>());
+    EXPECT_GT(b["picks"].get<int>(), a["picks"].get<int>());
+    EXPECT_GT(b["identified"].get<int>(), a["identified"].get<int>());
+}
+
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));
     EXPECT_EQ(r.exit_code, 2) << r.output;
