@@ -30,9 +30,9 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
                                                const std::vector<uint8_t>* grow) {
     const int rows = map.rows(), cols = map.cols();
     const std::size_t n_cells = static_cast<std::size_t>(rows) * cols;
-    // Multi-source breadth-first growth from every cluster at once through the
-    // bridge cells; owner = the cluster whose front reached a cell first, gap =
-    // bridge cells from it. Two fronts (or a front and a cluster) meeting with
+    // Multi-source breadth-first growth from every growing cluster at once
+    // through the bridge cells; owner = the cluster whose front reached a cell
+    // first, gap = bridge cells from it. Two fronts (or a front and a cluster) meeting with
     // gap_a + gap_b <= max_gap_cells is a contact. 16-bit owners and 8-bit
     // gaps: these maps are the stage's whole cost (fresh pages), 3 bytes a cell.
     constexpr uint16_t kUnowned = 0xFFFF, kObject = 0xFFFE;
