@@ -40,6 +40,20 @@ CellBox boundingBox(const RangeMap& map, const CellIndices& cells) {
     return box;
 }
 
+double meanZ(const RangeMap& map, const CellIndices& cells) {
+    double sum = 0.0;
+    for (CellIndex i : cells) sum += map[i].z;
+    return cells.empty() ? 0.0 : sum / static_cast<double>(cells.size());
+}
+
+CellIndices cellUnion(const std::vector<const CellIndices*>& sets) {
+    CellIndices cells;
+    for (const CellIndices* s : sets) cells.insert(cells.end(), s->begin(), s->end());
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    return cells;
+}
+
 bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap) {
     if (a.empty() || b.empty()) return false;
     CellBox o{std::max(a.row_min, b.row_min), std::min(a.row_max, b.row_max),

@@ -85,6 +85,10 @@ std::size_t countValid(const RangeMap& map);
 
 // Bounding box in (row, col) of a set of cells.
 CellBox boundingBox(const RangeMap& map, const CellIndices& cells);
+// Mean z of the cells (all valid), 0 for none.
+double meanZ(const RangeMap& map, const CellIndices& cells);
+// The sorted union of cell sets.
+CellIndices cellUnion(const std::vector<const CellIndices*>& sets);
 // Both boxes non-empty and intersecting on both axes; the intersection in
 // *overlap (if given).
 bool boxesOverlap(const CellBox& a, const CellBox& b, CellBox* overlap = nullptr);

@@ -17,7 +17,7 @@ namespace pickcell {
 
 // A template ready for matching; built once, shared by every cluster.
 struct PreparedTemplate {
-    std::vector<Eigen::Vector3f> points;  // every point, template frame, mm
+    std::vector<Eigen::Vector3f> points;      // every point, template frame, mm
     std::vector<Eigen::Vector3f> silhouette;  // Template::silhouette (may be empty)
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();

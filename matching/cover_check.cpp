@@ -24,10 +24,9 @@ bool onSurface(const RangeMap& scene, int row, int col) {
 
 }  // namespace
 
-std::unordered_map<CellIndex, double> templateTop(const RangeMap& scene,
-                                                  const GridProjection& proj,
-                                                  const std::vector<Eigen::Vector3f>& template_points,
-                                                  const Eigen::Isometry3d& T_world_part) {
+std::unordered_map<CellIndex, double> templateTop(
+    const RangeMap& scene, const GridProjection& proj,
+    const std::vector<Eigen::Vector3f>& template_points, const Eigen::Isometry3d& T_world_part) {
     const double up = proj.towardSensor();
     std::unordered_map<CellIndex, double> top;
     for (const Eigen::Vector3f& q : template_points) {
@@ -53,8 +52,9 @@ double explainedPercent(const RangeMap& scene, const std::unordered_map<CellInde
         const Point3f& s = scene[i];
         if (!s.valid()) continue;
         const int row = scene.rowOf(i), col = scene.colOf(i);
-        const CellIndex around[5] = {i, row > 0 ? i - cols : i, row + 1 < scene.rows() ? i + cols : i,
-                                     col > 0 ? i - 1 : i, col + 1 < cols ? i + 1 : i};
+        const CellIndex around[5] = {i, row > 0 ? i - cols : i,
+                                     row + 1 < scene.rows() ? i + cols : i, col > 0 ? i - 1 : i,
+                                     col + 1 < cols ? i + 1 : i};
         for (CellIndex n : around) {
             const auto it = top.find(n);
             if (it != top.end() && std::abs(up * s.z - it->second) <= margin_mm) {

@@ -24,11 +24,11 @@
 namespace pickcell {
 
 struct CoverCheck {
-    int footprint_cells = 0;     // scene cells the aligned template covers
-    int covered_cells = 0;       // ... where another surface lies above it (of the silhouette, if known)
-    int seen_through_cells = 0;  // ... where the sensor saw a surface below it
-    int unseen_cells = 0;        // ... where the sensor saw nothing (shadow, missing data)
-    int silhouette_cells = 0;    // inner cells of the silhouette (0 if not known)
+    int footprint_cells = 0;  // scene cells the aligned template covers
+    int covered_cells = 0;  // ... where another surface lies above it (of the silhouette, if known)
+    int seen_through_cells = 0;       // ... where the sensor saw a surface below it
+    int unseen_cells = 0;             // ... where the sensor saw nothing (shadow, missing data)
+    int silhouette_cells = 0;         // inner cells of the silhouette (0 if not known)
     int silhouette_unseen_cells = 0;  // ... where the sensor saw nothing
 
     double percentOfFootprint(int cells) const {
@@ -39,10 +39,9 @@ struct CoverCheck {
 // Per footprint cell (scene index) of the aligned template, its surface nearest
 // the sensor, as up * z (GridProjection::towardSensor): what a vertical ray
 // would meet first if the part were alone.
-std::unordered_map<CellIndex, double> templateTop(const RangeMap& scene,
-                                                  const GridProjection& projection,
-                                                  const std::vector<Eigen::Vector3f>& template_points,
-                                                  const Eigen::Isometry3d& T_world_part);
+std::unordered_map<CellIndex, double> templateTop(
+    const RangeMap& scene, const GridProjection& projection,
+    const std::vector<Eigen::Vector3f>& template_points, const Eigen::Isometry3d& T_world_part);
 
 // Share (%) of `cells` that the aligned template explains: the cell, or one of
 // its 4-neighbours (footprint sampling leaves holes), is in the footprint with

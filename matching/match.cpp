@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <unordered_map>
 
 #include "core/params.h"
@@ -99,8 +98,8 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
 }
 
 // The scores of every template on one cluster view, ranked.
-ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view,
-                       const Alignment* alignments, const std::vector<PreparedTemplate>& prepared,
+ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Alignment* alignments,
+                       const std::vector<PreparedTemplate>& prepared,
                        const std::vector<Template>& templates, const MatchingParams& params) {
     ClusterMatch m;
     if (!view.ok) {
@@ -139,22 +138,18 @@ bool explains(const RangeMap& scene, const std::unordered_map<CellIndex, double>
 
 // Bounding box of a footprint, for a cheap test before explainedPercent.
 CellBox footprintBox(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top) {
-    CellBox box{std::numeric_limits<int>::max(), -1, std::numeric_limits<int>::max(), -1};
-    for (const auto& [i, h] : top) {
-        const int r = scene.rowOf(i), c = scene.colOf(i);
-        box = {std::min(box.row_min, r), std::max(box.row_max, r), std::min(box.col_min, c),
-               std::max(box.col_max, c)};
-    }
-    return box;
+    CellIndices cells;
+    cells.reserve(top.size());
+    for (const auto& [i, h] : top) cells.push_back(i);
+    return boundingBox(scene, cells);
 }
 
 // An unselected cluster, not one of `own_fragments`, that the aligned winner
 // explains: a piece of the part that segmentation found under another
 // cluster. -1 if none.
-int hiddenPiece(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                double up, const UnselectedClusters& unselected,
-                const std::vector<CellBox>& unselected_box, const std::vector<int>& own_fragments,
-                const MatchingParams& params) {
+int hiddenPiece(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
+                const UnselectedClusters& unselected, const std::vector<CellBox>& unselected_box,
+                const std::vector<int>& own_fragments, const MatchingParams& params) {
     const CellBox reach = footprintBox(scene, top);
     for (int h = 0; h < static_cast<int>(unselected.cells.size()); ++h) {
         const bool own =
@@ -180,14 +175,6 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
     return "";
 }
 
-CellIndices unionOf(const CellIndices& cluster, const std::vector<CellIndices>& fragments) {
-    CellIndices cells = cluster;
-    for (const CellIndices& f : fragments) cells.insert(cells.end(), f.begin(), f.end());
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-    return cells;
-}
-
 }  // namespace
 
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
@@ -198,16 +185,16 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     if (!isValid(params, &out.message)) return out;
     const int nt = static_cast<int>(templates.size()), nc = static_cast<int>(clusters.size());
     // Views: the clusters, then each cluster with fragments joined to them.
-    std::vector<std::vector<CellIndices>> fragments(nc);
-    for (int c = 0; c < nc && c < static_cast<int>(unselected.fragments_of.size()); ++c) {
-        for (int f : unselected.fragments_of[c]) fragments[c].push_back(unselected.cells[f]);
-    }
+    std::vector<std::vector<int>> fragments_of = unselected.fragments_of;  // indices into cells
+    fragments_of.resize(nc);
     std::vector<CellIndices> unions;
     std::vector<int> union_view(nc, -1);
     for (int c = 0; params.join_fragments && c < nc; ++c) {
-        if (fragments[c].empty()) continue;
+        if (fragments_of[c].empty()) continue;
+        std::vector<const CellIndices*> pieces = {&clusters[c]};
+        for (int f : fragments_of[c]) pieces.push_back(&unselected.cells[f]);
         union_view[c] = nc + static_cast<int>(unions.size());
-        unions.push_back(unionOf(clusters[c], fragments[c]));
+        unions.push_back(cellUnion(pieces));
     }
     std::vector<CellBox> unselected_box;
     for (const CellIndices& cells : unselected.cells)
@@ -249,17 +236,19 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::unordered_map<CellIndex, double> top;
         if (union_view[c] >= 0) {
             const int u = union_view[c];
-            ClusterMatch joined = scoreView(scene, views[u], &pairs[static_cast<std::size_t>(u) * nt],
-                                            prepared, templates, params);
+            ClusterMatch joined =
+                scoreView(scene, views[u], &pairs[static_cast<std::size_t>(u) * nt], prepared,
+                          templates, params);
             if (joined.assigned) {
                 top = topOf(joined, u);
-                auto piece = [&](const CellIndices& cells) {
-                    return explains(scene, top, up, cells, params);
+                auto fragment = [&](int f) {
+                    return explains(scene, top, up, unselected.cells[f], params);
                 };
                 // One part only if the union's winner explains each piece on
                 // its own: a part lying on another is never explained by
                 // either's template over both.
-                if (piece(clusters[c]) && std::all_of(fragments[c].begin(), fragments[c].end(), piece)) {
+                if (explains(scene, top, up, clusters[c], params) &&
+                    std::all_of(fragments_of[c].begin(), fragments_of[c].end(), fragment)) {
                     m = std::move(joined);
                     m.joined_fragments = true;
                     v = u;
@@ -274,12 +263,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         chosen_view[c] = v;
         if (!m.assigned) continue;
         const int t = m.pick.template_index;
-        const std::vector<int> no_fragments;
-        m.hidden_piece = hiddenPiece(scene, top, up, unselected, unselected_box,
-                                     c < static_cast<int>(unselected.fragments_of.size())
-                                         ? unselected.fragments_of[c]
-                                         : no_fragments,
-                                     params);
+        m.hidden_piece =
+            hiddenPiece(scene, top, up, unselected, unselected_box, fragments_of[c], params);
         m.pick = makePick(c, t, templates[t], m.scores[t], views[v]);
         m.pick.covered_cells = m.scores[t].cover.covered_cells;
         m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);

@@ -116,8 +116,8 @@ struct MatchingParams {
                "if its template explains every piece (more parts found, knobs pickable; "
                "off: see docs/evaluation.md)");
         v.number("fragment_explained_percent", fragment_explained_percent,
-                 "share of each piece the joined match must explain (within cover_margin_mm)",
-                 0.0, 100.0, "%");
+                 "share of each piece the joined match must explain (within cover_margin_mm)", 0.0,
+                 100.0, "%");
         v.choice("coarse_method", coarse_method,
                  "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
                  "rotation",

@@ -96,7 +96,8 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
     out.counts.regained = restored.regained;
     out.counts.unclaimed = restored.unclaimed;
 
-    const Selection selection = selectClusters(scan, restored.clusters, params.selection, &objects.object_cells);
+    const Selection selection =
+        selectClusters(scan, restored.clusters, params.selection, &objects.object_cells);
     out.ms.selection = watch.lap();
 
     const std::size_t n = clustering.clusters.size();
@@ -106,9 +107,7 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
         cl.filtered_cells = std::move(clustering.clusters[k]);
         cl.cells = std::move(restored.clusters[k]);
         cl.box = boundingBox(scan, cl.cells);
-        double sum = 0.0;
-        for (CellIndex i : cl.cells) sum += scan[i].z;
-        cl.mean_z_mm = cl.cells.empty() ? 0.0 : sum / cl.cells.size();
+        cl.mean_z_mm = meanZ(scan, cl.cells);
         cl.selected = selection.selected[k] != 0;
         cl.occluded_by = selection.occluded_by[k];
         out.counts.selected += cl.selected;

@@ -39,7 +39,8 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
     std::vector<std::pair<int, int>> pairs;
     if (clusters.size() >= kObject) {  // more clusters than owner codes: compare every pair
         for (int i = 0; i < static_cast<int>(clusters.size()); ++i) {
-            for (int j = i + 1; j < static_cast<int>(clusters.size()); ++j) pairs.emplace_back(i, j);
+            for (int j = i + 1; j < static_cast<int>(clusters.size()); ++j)
+                pairs.emplace_back(i, j);
         }
         return pairs;
     }
@@ -50,7 +51,8 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
         for (CellIndex i : *object_cells) owner[static_cast<std::size_t>(i)] = kObject;
     }
     for (std::size_t k = 0; k < clusters.size(); ++k) {
-        for (CellIndex i : clusters[k]) owner[static_cast<std::size_t>(i)] = static_cast<uint16_t>(k);
+        for (CellIndex i : clusters[k])
+            owner[static_cast<std::size_t>(i)] = static_cast<uint16_t>(k);
     }
     // Fronts start at the boundary cells of the clusters that grow (a cell
     // whose 4 neighbours are all its own cluster's can reach nothing).
@@ -61,8 +63,8 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
             const std::size_t i = static_cast<std::size_t>(cell);
             const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
             const bool inner = r > 0 && r + 1 < rows && c > 0 && c + 1 < cols &&
-                               owner[i - cols] == k && owner[i + cols] == k &&
-                               owner[i - 1] == k && owner[i + 1] == k;
+                               owner[i - cols] == k && owner[i + cols] == k && owner[i - 1] == k &&
+                               owner[i + 1] == k;
             if (!inner) queue.push_back(cell);
         }
     }
@@ -75,7 +77,8 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
         for (const std::size_t n : neighbours) {
             const int b = owner[n];
             if (b < kObject) {
-                if (b != a && d + gap[n] <= max_gap) pairs.emplace_back(std::min(a, b), std::max(a, b));
+                if (b != a && d + gap[n] <= max_gap)
+                    pairs.emplace_back(std::min(a, b), std::max(a, b));
             } else if (d < max_gap && (b == kObject || !map[n].valid())) {
                 owner[n] = static_cast<uint16_t>(a);
                 gap[n] = static_cast<uint8_t>(d + 1);
@@ -115,8 +118,8 @@ Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& cl
     }
     for (int i = 0; i < n; ++i) {
         for (int j = i + 1; j < n; ++j) {
-            if (by_contact && !std::binary_search(touching.begin(), touching.end(),
-                                                  std::make_pair(i, j)))
+            if (by_contact &&
+                !std::binary_search(touching.begin(), touching.end(), std::make_pair(i, j)))
                 continue;
             CellBox o;
             if (!boxesOverlap(boxes[i], boxes[j], &o)) continue;

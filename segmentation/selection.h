@@ -31,7 +31,6 @@ struct Occlusion {
     double upper_mean_z = 0.0, lower_mean_z = 0.0;
 };
 
-
 struct Selection {
     bool ok = false;
     std::string message = "selectClusters was not called";
@@ -62,7 +61,6 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
 // a contact (SelectionParams::max_contact_gap_cells); without it only cells
 // without data do.
 Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& clusters,
-                         const SelectionParams& params,
-                         const CellIndices* object_cells = nullptr);
+                         const SelectionParams& params, const CellIndices* object_cells = nullptr);
 
 }  // namespace pickcell

@@ -53,7 +53,8 @@ std::string pcdBytes(const pcl::PointCloud<pcl::PointXYZ>& cloud, const std::str
 // The template's points as a PCD: organised (its map) or, for a points-only
 // template, unorganised.
 std::string pcdBytes(const Template& t, const std::string& tmp_path) {
-    const pcl::PointCloud<pcl::PointXYZ> cloud = t.map.empty() ? unorganised(t.points) : toPcl(t.map);
+    const pcl::PointCloud<pcl::PointXYZ> cloud =
+        t.map.empty() ? unorganised(t.points) : toPcl(t.map);
     if (cloud.empty()) throw Error("template of part '" + t.part + "' has no points");
     return pcdBytes(cloud, tmp_path);
 }

@@ -17,11 +17,11 @@ namespace pickcell {
 
 struct TemplateEntry {
     Template tmpl;
-    std::string file;     // file name inside the database folder
+    std::string file;             // file name inside the database folder
     std::string silhouette_file;  // ... of Template::silhouette, empty if none
-    std::string face;     // viewpoint / resting face, free text ("top", "side-2")
-    std::string source;   // recording or mesh it was taught from
-    std::string created;  // ISO 8601 UTC
+    std::string face;             // viewpoint / resting face, free text ("top", "side-2")
+    std::string source;           // recording or mesh it was taught from
+    std::string created;          // ISO 8601 UTC
     std::string pickcell_version;
     // Pose of the part's model frame (CAD) in the template frame, for templates
     // made from a model; identity for taught scans, whose frame is the model's.

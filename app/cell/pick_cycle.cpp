@@ -1,6 +1,5 @@
 #include "app/cell/pick_cycle.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -72,17 +71,15 @@ void joinMatchedFragments(const RangeMap& map, CycleOutcome& out) {
         if (!out.matching.clusters[m].joined_fragments) continue;
         const int k = out.selected[m];
         SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+        std::vector<const CellIndices*> pieces = {&c.cells};
         for (int f : c.fragments) {
             SegmentedCluster& piece = clusters[static_cast<std::size_t>(f)];
             piece.joined_into = k;
-            c.cells.insert(c.cells.end(), piece.cells.begin(), piece.cells.end());
+            pieces.push_back(&piece.cells);
         }
-        std::sort(c.cells.begin(), c.cells.end());
-        c.cells.erase(std::unique(c.cells.begin(), c.cells.end()), c.cells.end());
+        c.cells = cellUnion(pieces);
         c.box = boundingBox(map, c.cells);
-        double sum = 0.0;
-        for (CellIndex i : c.cells) sum += map[i].z;
-        c.mean_z_mm = c.cells.empty() ? 0.0 : sum / static_cast<double>(c.cells.size());
+        c.mean_z_mm = meanZ(map, c.cells);
     }
 }
 

@@ -43,8 +43,9 @@ std::vector<std::string> splitList(const std::string& list) {
     return out;
 }
 
-// -v: every part split over several clusters (each piece's cells, whether
-// selected, its mean height), so over-segmentation can be looked at.
+// -v: every part split over several clusters, and every pickable part that is
+// not one selected cluster (each piece's cells, whether selected, its mean
+// height, box and occluders), so segmentation's misses can be looked at.
 void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
     const std::vector<SegmentedCluster>& clusters = cycle.segmentation.clusters;
     std::vector<std::vector<int>> pieces(truth.parts.size());
@@ -55,16 +56,15 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
     for (std::size_t p = 0; p < pieces.size(); ++p) {
         const bool lone_selected =
             pieces[p].size() == 1 && clusters[static_cast<std::size_t>(pieces[p][0])].selected;
-        if (lone_selected || (pieces[p].empty() && !truth.parts[p].pickable)) continue;
-        if (pieces[p].size() < 2 && !truth.parts[p].pickable) continue;
+        if (lone_selected || (pieces[p].size() < 2 && !truth.parts[p].pickable)) continue;
         std::string list;
         for (int k : pieces[p]) {
             const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
             std::string by;
             for (int o : c.occluded_by) by += " " + std::to_string(o);
             list += fmt::format(" [{}: {} cells{}, z {:.1f}, rows {}-{} cols {}-{}{}{}]", k,
-                                c.cells.size(), c.selected ? " sel" : "", c.mean_z_mm, c.box.row_min,
-                                c.box.row_max, c.box.col_min, c.box.col_max,
+                                c.cells.size(), c.selected ? " sel" : "", c.mean_z_mm,
+                                c.box.row_min, c.box.row_max, c.box.col_min, c.box.col_max,
                                 by.empty() ? "" : ", under", by);
         }
         spdlog::debug("  part {} {} ({} visible{}) pieces:{}", p, truth.parts[p].name,

@@ -58,14 +58,12 @@ TEST_F(Eval, ThreeScenesGiveConsistentFiguresAndTheSameMetricsTwice) {
 // at their own walls are matched whole. More parts found and picked than with
 // the option off, none of them false.
 TEST_F(Eval, JoiningFragmentsFindsSplitPartsWithoutFalsePicks) {
-    {
-        std::ofstream(path("join.yaml")) << "matching:\n  join_fragments: true\n";
-    }
-    const std::string args = "eval --scenes 2 --seed 2 --templates " + path("templates") +
-                             " --out " + path("out");
+    { std::ofstream(path("join.yaml")) << "matching:\n  join_fragments: true\n"; }
+    const std::string args =
+        "eval --scenes 2 --seed 2 --templates " + path("templates") + " --out " + path("out");
     const auto off = runPickcell(args + " --json " + path("off.json"));
-    const auto on = runPickcell(args + " --config " + path("join.yaml") + " --json " +
-                                path("on.json"));
+    const auto on =
+        runPickcell(args + " --config " + path("join.yaml") + " --json " + path("on.json"));
     const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
     EXPECT_EQ(a["joined_fragments"].get<int>(), 0) << off.output;
     EXPECT_GT(b["joined_fragments"].get<int>(), 0) << on.output;

@@ -26,7 +26,8 @@ Template stepTemplate() {
     t.map = RangeMap(20, 30);
     t.map.grid = {0.0, kCell, 0.0, kCell};
     for (int r = 0; r < 20; ++r) {
-        for (int c = 0; c < 30; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c)};
+        for (int c = 0; c < 30; ++c)
+            t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c)};
     }
     return t;
 }
@@ -94,7 +95,8 @@ TEST(Fragments, ThePiecesOfOnePartAreMatchedAsOne) {
     ASSERT_EQ(bar.size(), 180u);
     ASSERT_EQ(base.size(), 400u);
     const UnselectedClusters unselected{{base}, {{0}}};
-    const MatchResult m = matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(), unselected);
+    const MatchResult m =
+        matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(), unselected);
     ASSERT_TRUE(m.ok) << m.message;
     ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
     EXPECT_TRUE(m.clusters[0].joined_fragments);

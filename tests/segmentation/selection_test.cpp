@@ -193,7 +193,8 @@ TEST(Selection, OnlyClustersThatTouchAreCompared) {
     bars.fillBetween(0.0f);  // plate between them: apart, both stay
     const std::vector<CellIndices> clusters = {bars.high, bars.low};
     CellBox o;
-    ASSERT_TRUE(boxesOverlap(boundingBox(bars.map, bars.high), boundingBox(bars.map, bars.low), &o));
+    ASSERT_TRUE(
+        boxesOverlap(boundingBox(bars.map, bars.high), boundingBox(bars.map, bars.low), &o));
     EXPECT_TRUE(touchingPairs(bars.map, clusters, nullptr, 255).empty());
     EXPECT_EQ(selectClusters(bars.map, clusters, SelectionParams{}).selected,
               (std::vector<uint8_t>{1, 1}));
@@ -218,11 +219,9 @@ TEST(Selection, OnlyClustersThatTouchAreCompared) {
               (std::vector<uint8_t>{1, 0}));
     SelectionParams short_gap;
     short_gap.max_contact_gap_cells = 2;
-    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected,
-              (std::vector<uint8_t>{1, 1}));
+    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected, (std::vector<uint8_t>{1, 1}));
     short_gap.max_contact_gap_cells = 3;
-    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected,
-              (std::vector<uint8_t>{1, 0}));
+    EXPECT_EQ(selectClusters(bars.map, clusters, short_gap).selected, (std::vector<uint8_t>{1, 0}));
 }
 
 TEST(Selection, ChainAndDisabled) {
