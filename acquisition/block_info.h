@@ -6,7 +6,10 @@
 // information into a ring of slots in its register space, one slot per block, slot index
 // = frame id % slot count; the client reads the slot after each block arrives and checks
 // that the slot's frame id is the block's (a slot overwritten before it was read is a lost
-// block, never silently wrong data). Big-endian like every GigE Vision register.
+// block, never silently wrong data). A slot spans several GVCP READMEMs, so the server
+// writes the header before the entries and the client reads the header again after the
+// entries: an unchanged frame id proves the read was not torn. Big-endian like every
+// GigE Vision register.
 //
 // Slot layout (kHeaderBytes, then `profiles` entries of kEntryBytes):
 //   u32 magic, u32 frame_id, u32 scan_id, u32 block_index, u32 blocks_in_scan,

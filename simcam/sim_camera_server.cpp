@@ -254,10 +254,17 @@ struct SimCameraServer::Impl {
         setReg(ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOURCE, 1);
         setReg(ARV_FAKE_CAMERA_REGISTER_TRIGGER_MODE, client_trigger && !scan ? 1 : 0);
 
+        // Header first, then the entries: a client that reads the slot in several GVCP
+        // READMEMs while it is rewritten sees the new frame id when it reads the header
+        // again afterwards (block_info.h), so a torn read is never taken for data.
         const std::vector<uint8_t> slot = encodeBlockInfo(info);
         const uint32_t at =
             simcam::kRingAddress + (info.frame_id % simcam::kRingSlots) * simcam::kRingSlotBytes;
-        arv_fake_camera_write_memory(cam, at, static_cast<guint32>(slot.size()), slot.data());
+        const guint32 header = std::min<guint32>(block_info::kHeaderBytes, slot.size());
+        arv_fake_camera_write_memory(cam, at, header, slot.data());
+        if (slot.size() > header)
+            arv_fake_camera_write_memory(cam, at + header, static_cast<guint32>(slot.size()) - header,
+                                         slot.data() + header);
         ++blocks;
     }
 
