@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -58,31 +59,60 @@ GridProjection fitProjection(const RangeMap& scene, const CellIndices& cells) {
     return best;
 }
 
-// Normal of the least-squares plane through the valid cells of the
-// (2s+1)^2 neighbourhood: the eigenvector of the smallest eigenvalue of their
-// covariance. A wider window than two differences averages the z quantisation
-// (0.06 mm over 0.1 mm cells would tilt a two-cell difference by up to 30°).
-Eigen::Vector3f planeNormal(const ClusterView& v, int r, int c, int s) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
-    int n = 0;
-    for (int rr = std::max(0, r - s); rr <= std::min(v.rows - 1, r + s); ++rr) {
-        for (int cc = std::max(0, c - s); cc <= std::min(v.cols - 1, c + s); ++cc) {
-            const int i = rr * v.cols + cc;
+// Normal of the least-squares plane through the valid cells of each valid
+// cell's (2s+1)^2 neighbourhood (clipped at the window): the eigenvector of the
+// smallest eigenvalue of their covariance. A wider window than two differences
+// averages the z quantisation (0.06 mm over 0.1 mm cells would tilt a two-cell
+// difference by up to 30°).
+//
+// The covariance needs only the neighbourhood's count, sums and sums of
+// products (10 moments). One sum per window column slides down the rows (add
+// the row entering, subtract the row leaving) and each cell adds its 2s+1
+// column sums, so a cell costs O(s) instead of O(s^2) point reads and
+// products; summing them directly was ~2/3 of a cluster view's time. The
+// moments are of coordinates relative to the cluster's centroid, so the
+// sliding subtraction loses ~1e-9 mm^2 where a flat patch's smallest moment
+// is ~1e-2: the normals agree with direct fits to ~1e-7 (test).
+void planeNormals(ClusterView& v, int s) {
+    constexpr int kMoments = 10;  // n, x, y, z, xx, xy, xz, yy, yz, zz
+    using Moments = std::array<double, kMoments>;
+    std::vector<Moments> column(v.cols, Moments{});
+    auto accumulate = [&](Moments& m, int i, double sign) {
+        if (!v.valid(i)) return;
+        const Eigen::Vector3d p = v.points[i].cast<double>() - v.centroid;
+        const double x = p.x(), y = p.y(), z = p.z();
+        const double terms[kMoments] = {1, x, y, z, x * x, x * y, x * z, y * y, y * z, z * z};
+        for (int k = 0; k < kMoments; ++k) m[k] += sign * terms[k];
+    };
+    for (int r = 0; r < std::min(s, v.rows); ++r) {
+        for (int c = 0; c < v.cols; ++c) accumulate(column[c], r * v.cols + c, 1.0);
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    for (int r = 0; r < v.rows; ++r) {
+        for (int c = 0; c < v.cols; ++c) {
+            if (r + s < v.rows) accumulate(column[c], (r + s) * v.cols + c, 1.0);
+            if (r - s - 1 >= 0) accumulate(column[c], (r - s - 1) * v.cols + c, -1.0);
+        }
+        for (int c = 0; c < v.cols; ++c) {
+            const int i = r * v.cols + c;
             if (!v.valid(i)) continue;
-            const Eigen::Vector3d p = v.points[i].cast<double>();
-            sum += p;
-            sq += p * p.transpose();
-            ++n;
+            Moments m{};
+            for (int cc = std::max(0, c - s); cc <= std::min(v.cols - 1, c + s); ++cc) {
+                for (int k = 0; k < kMoments; ++k) m[k] += column[cc][k];
+            }
+            const double n = m[0];
+            if (n < 4) continue;  // NaN stays
+            const Eigen::Vector3d mean(m[1] / n, m[2] / n, m[3] / n);
+            Eigen::Matrix3d cov;
+            cov << m[4], m[5], m[6], m[5], m[7], m[8], m[6], m[8], m[9];
+            cov = cov / n - mean * mean.transpose();
+            eig.computeDirect(cov);
+            // Cells on one line span no plane: the middle eigenvalue is then
+            // zero up to the rounding of the moments.
+            if (eig.eigenvalues()(1) <= 1e-8 * eig.eigenvalues()(2)) continue;
+            v.normals[i] = eig.eigenvectors().col(0).cast<float>();
         }
     }
-    if (n < 4) return Eigen::Vector3f::Constant(kNaN);
-    const Eigen::Vector3d mean = sum / n;
-    const Eigen::Matrix3d cov = sq / n - mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov);
-    if (eig.eigenvalues()(1) <= 1e-12) return Eigen::Vector3f::Constant(kNaN);  // a line
-    return eig.eigenvectors().col(0).cast<float>();
 }
 
 }  // namespace
@@ -134,13 +164,7 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     }
 
     v.normals.assign(v.points.size(), Eigen::Vector3f::Constant(kNaN));
-    for (int r = 0; r < v.rows; ++r) {
-        for (int c = 0; c < v.cols; ++c) {
-            if (v.valid(r * v.cols + c)) {
-                v.normals[r * v.cols + c] = planeNormal(v, r, c, params.normal_span_cells);
-            }
-        }
-    }
+    planeNormals(v, params.normal_span_cells);
 
     // Nearest cluster cell of every window cell (exact Euclidean distance
     // transform with per-pixel labels): the partner of a template point that
