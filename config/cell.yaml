@@ -160,6 +160,12 @@ matching:
   fine_outline: true
   # association + solve rounds ([1, 1000])
   icp_max_iterations: 20
+  # fine ICP rounds after which a pair that cannot become a candidate stops (0 = never) ([0, 1000])
+  fine_check_round: 6
+  # at the check, OF this far below the threshold stops the pair ([0, 100] %)
+  fine_check_overlap_margin_percent: 10
+  # at the check, EF above this many times max_error_mm stops the pair ([1, 1000])
+  fine_check_error_factor: 2
   # correspondence gate of the first ICP round ([0.01, 1000] mm)
   icp_distance_start_mm: 4
   # floor of the correspondence gate ([0.001, 1000] mm)

@@ -27,6 +27,7 @@ struct PreparedTemplate {
     int fine_outline = 0;  // the first fine points lie on the footprint's outline
     Symmetry symmetry;
     double min_overlap_percent = 70.0;  // the template's OF threshold
+    double max_error_mm = 1.0;          // the template's EF limit
     double footprint_mm2 = 0.0;         // area of its organised cells (0: unknown, no map grid)
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);

@@ -69,7 +69,18 @@ struct MatchingParams {
     // Hold those boundary points to the cluster's outline (a residual on its
     // signed outline distance, icp.cpp): flat tops get x, y and yaw from it.
     bool fine_outline = true;
-    int icp_max_iterations = 20;           // association + solve rounds
+    int icp_max_iterations = 20;  // association + solve rounds
+    // A fine ICP not converged after this many rounds is scored once (OF, EF);
+    // if no further rounds can make it a candidate, it stops there (0 = never).
+    // Wrong templates rarely converge and would run every round: in the
+    // paper's workload 33 of 46 fine ICPs, all wrong templates, ran all 20.
+    int fine_check_round = 6;
+    // ... "cannot" on evidence (eval --scenes 40, 700 fine ICPs not converged
+    // at round 6): every one that ended a candidate (OF >= 70 %, EF <= 1 mm)
+    // had OF >= 67.8 % and EF <= 0.72 mm at round 6. Stop below the OF
+    // threshold less this margin, or above this many times max_error_mm.
+    double fine_check_overlap_margin_percent = 10.0;
+    double fine_check_error_factor = 2.0;
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
     double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
     double icp_distance_shrink = 0.7;      // gate factor per round
@@ -142,6 +153,15 @@ struct MatchingParams {
         v.flag("fine_outline", fine_outline,
                "hold the boundary points to the cluster's outline (signed outline distance)");
         v.number("icp_max_iterations", icp_max_iterations, "association + solve rounds", 1, 1000,
+                 "");
+        v.number("fine_check_round", fine_check_round,
+                 "fine ICP rounds after which a pair that cannot become a candidate stops (0 = "
+                 "never)",
+                 0, 1000, "");
+        v.number("fine_check_overlap_margin_percent", fine_check_overlap_margin_percent,
+                 "at the check, OF this far below the threshold stops the pair", 0.0, 100.0, "%");
+        v.number("fine_check_error_factor", fine_check_error_factor,
+                 "at the check, EF above this many times max_error_mm stops the pair", 1.0, 1000.0,
                  "");
         v.number("icp_distance_start_mm", icp_distance_start_mm,
                  "correspondence gate of the first ICP round", 0.01, 1000.0, "mm");

@@ -146,6 +146,43 @@ TEST_F(MatchSimTest, SameResultForOneAndManyThreads) {
         EXPECT_EQ(one.picks[k].cluster, many.picks[k].cluster);
 }
 
+// The fine-stage check (MatchingParams::fine_check_round) stops only pairs
+// that would not have become candidates, and leaves every result as without it.
+TEST_F(MatchSimTest, TheFineCheckStopsOnlyPairsThatCannotBeCandidates) {
+    int stopped = 0;
+    for (uint32_t seed : {11u, 12u}) {
+        std::vector<Placed> placed;
+        const test::Scene sc = scene(seed, placed);
+        params.fine_check_round = 6;
+        const MatchResult on = matchClusters(sc.map, sc.clusters, templates, params);
+        params.fine_check_round = 0;
+        const MatchResult off = matchClusters(sc.map, sc.clusters, templates, params);
+        ASSERT_EQ(on.clusters.size(), off.clusters.size());
+        for (std::size_t c = 0; c < on.clusters.size(); ++c) {
+            const ClusterMatch &a = on.clusters[c], &b = off.clusters[c];
+            EXPECT_EQ(a.assigned, b.assigned);
+            EXPECT_EQ(a.pick.template_index, b.pick.template_index);
+            ASSERT_EQ(a.scores.size(), b.scores.size());
+            for (std::size_t t = 0; t < a.scores.size(); ++t) {
+                const TemplateScore &x = a.scores[t], &y = b.scores[t];
+                if (x.message.rfind("stopped after", 0) == 0) {
+                    ++stopped;
+                    EXPECT_FALSE(y.candidate) << "cluster " << c << " template " << t;
+                    continue;
+                }
+                EXPECT_EQ(x.candidate, y.candidate);
+                EXPECT_EQ(x.message, y.message);
+                if (!x.usable) continue;  // area-bound or coarse-stage rejects: no scores
+                EXPECT_NEAR(x.overlap_percent, y.overlap_percent, 1e-6);
+                EXPECT_NEAR(x.error_mm, y.error_mm, 1e-6);
+                EXPECT_TRUE(x.T_world_part.isApprox(y.T_world_part, 1e-9));
+            }
+        }
+        EXPECT_EQ(on.picks.size(), off.picks.size());
+    }
+    EXPECT_GT(stopped, 0);  // wrong templates whose ICP would run every round
+}
+
 TEST_F(MatchSimTest, NoTemplatesLeavesEveryClusterUnassigned) {
     std::vector<Placed> placed;
     const test::Scene sc = scene(31, placed);
