@@ -221,9 +221,11 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         });
     });
 
+    // Each cluster's decision (its view, winner, cover and edge tests) on the
+    // pool; then, in cluster order, one pick per part.
     out.clusters.resize(nc);
     std::vector<int> chosen_view(nc);
-    for (int c = 0; c < nc; ++c) {
+    auto decide = [&](int c) {
         ClusterMatch& m = out.clusters[c];
         int v = c;
         // The winner's top surface per footprint cell, for the piece tests.
@@ -261,7 +263,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             if (m.assigned) top = topOf(m, c);
         }
         chosen_view[c] = v;
-        if (!m.assigned) continue;
+        if (!m.assigned) return;
         const int t = m.pick.template_index;
         m.hidden_piece =
             hiddenPiece(scene, top, up, unselected, unselected_box, fragments_of[c], params);
@@ -273,12 +275,16 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.covered = !cover_reason.empty();
         if (m.covered) {
             m.reason = cover_reason;
-            continue;
-        }
-        if (m.at_edge) {
+        } else if (m.at_edge) {
             m.reason = "at the edge of the scan: the part may be cut";
-            continue;
         }
+    };
+    arena.execute([&] { tbb::parallel_for(0, nc, decide); });
+
+    for (int c = 0; c < nc; ++c) {
+        ClusterMatch& m = out.clusters[c];
+        if (!m.assigned || m.covered || m.at_edge) continue;
+        const int v = chosen_view[c], t = m.pick.template_index;
         // Fragments of one part split by segmentation align to the same pose:
         // one pick per part, from its largest fragment.
         const Eigen::Vector3d centre = m.pick.T_world_part * prepared[t].centroid;
