@@ -158,9 +158,16 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     v.rows = std::min(scene.rows() - 1, box.row_max + margin) - v.row0 + 1;
     v.cols = std::min(scene.cols() - 1, box.col_max + margin) - v.col0 + 1;
     v.points.assign(static_cast<std::size_t>(v.rows) * v.cols, Eigen::Vector3f::Constant(kNaN));
+    CellBox& b = v.cells_box;
+    b.row_min = b.col_min = std::numeric_limits<int>::max();
+    b.row_max = b.col_max = std::numeric_limits<int>::min();
     for (CellIndex i : cells) {
         const Point3f& p = scene[i];
-        if (p.valid()) v.points[v.windowIndex(scene.rowOf(i), scene.colOf(i))] = {p.x, p.y, p.z};
+        if (!p.valid()) continue;
+        const int r = scene.rowOf(i), c = scene.colOf(i);
+        v.points[v.windowIndex(r, c)] = {p.x, p.y, p.z};
+        b.row_min = std::min(b.row_min, r), b.row_max = std::max(b.row_max, r);
+        b.col_min = std::min(b.col_min, c), b.col_max = std::max(b.col_max, c);
     }
 
     v.normals.assign(v.points.size(), Eigen::Vector3f::Constant(kNaN));

@@ -34,6 +34,7 @@ struct GridProjection {
 struct ClusterView {
     bool ok = false;                             // false: too few cells or a degenerate grid
     int row0 = 0, col0 = 0, rows = 0, cols = 0;  // window in scene cells
+    CellBox cells_box;                           // the valid cells' extent, scene cells
     std::vector<Eigen::Vector3f> points;         // rows * cols, NaN outside the cluster
     std::vector<Eigen::Vector3f> normals;        // unit, NaN where no plane could be fitted
     std::vector<int32_t> nearest;                // window index of the nearest cluster cell

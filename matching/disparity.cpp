@@ -35,9 +35,9 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         r_min = std::min(r_min, r), r_max = std::max(r_max, r);
         c_min = std::min(c_min, c), c_max = std::max(c_max, c);
     };
-    for (int i = 0; i < cluster.rows * cluster.cols; ++i) {
-        if (cluster.valid(i))
-            grow(cluster.row0 + i / cluster.cols, cluster.col0 + i % cluster.cols);
+    if (!cluster.cells_box.empty()) {
+        grow(cluster.cells_box.row_min, cluster.cells_box.col_min);
+        grow(cluster.cells_box.row_max, cluster.cells_box.col_max);
     }
     std::vector<Projected> proj;
     proj.reserve(template_points.size());

@@ -2,15 +2,19 @@
 
 #include <algorithm>
 
+#include "core/scratch.h"
 #include "segmentation/grid_bounds.h"
 #include "segmentation/union_find.h"
 
 namespace pickcell {
 
-std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cells,
-                                     const ClusteringParams& params) {
+std::vector<int32_t>& componentLabels(const RangeMap& map, const CellIndices& cells,
+                                      const ClusteringParams& params) {
     const int rows = map.rows(), cols = map.cols();
-    std::vector<uint8_t> member = cellMask(map, cells);
+    // Map-sized working arrays, reused between calls (core/scratch.h).
+    thread_local std::vector<uint8_t> member;
+    thread_local std::vector<int32_t> parent, label, jump;
+    cellMask(map, cells, &member);
     const GridBounds bounds = gridBounds(map, member);
     const float d = static_cast<float>(params.distance_mm);
     const float d2 = d * d;
@@ -19,7 +23,7 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
     for (int c = 0; c < cols; ++c) rc[c] = bounds.x.radiusFor(c, d / params.scale_x);
     for (int r = 0; r < rows; ++r) rr[r] = bounds.y.radiusFor(r, d / params.scale_y);
 
-    UnionFind uf(map.size());
+    UnionFind uf(parent, map.size());
     auto close = [&](CellIndex a, CellIndex b) {
         return member[b] && clusterDistance2(map[a], map[b], params) < d2;
     };
@@ -43,9 +47,9 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
     // member cell. So a window row inside one surface costs one or two steps, not
     // its width, gaps or not. Union-find roots are each component's smallest cell
     // whatever the order of the unions, so the labels do not depend on it.
-    std::vector<int32_t> label(map.size(), -1);
+    scratch(label, map.size(), int32_t{-1});
     for (CellIndex a : cells) label[a] = uf.find(a);
-    std::vector<int32_t> jump(map.size());
+    jump.resize(map.size());  // every cell is written below
     for (int r = 0; r < rows; ++r) {
         const CellIndex base = r * cols;
         CellIndex next_member = base + cols;  // first member cell after c (or row end)
@@ -93,7 +97,9 @@ std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cel
 Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
                              const ClusteringParams& params) {
     Clustering out;
-    std::vector<int32_t> label = componentLabels(map, cells, params);
+    // Rewritten in place below (root slots): a copy of the map-sized labels
+    // would cost the fresh pages core/scratch.h avoids.
+    std::vector<int32_t>& label = componentLabels(map, cells, params);
     // Roots are each component's smallest cell, so visiting cells in row-major
     // order meets every root before the rest of its component; the root's label
     // slot then stores the component number, encoded as -(number + 2).

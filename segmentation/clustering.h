@@ -38,7 +38,9 @@ inline float clusterDistance2(const Point3f& a, const Point3f& b, const Clusteri
 
 // Connected components of `cells` under the clustering distance as union-find
 // roots, for reuse by other stages: label[i] = root of cell i, -1 for non-members.
-std::vector<int32_t> componentLabels(const RangeMap& map, const CellIndices& cells,
-                                     const ClusteringParams& params);
+// The array is this thread's scratch buffer (core/scratch.h): the caller may
+// change it; the thread's next call rewrites it.
+std::vector<int32_t>& componentLabels(const RangeMap& map, const CellIndices& cells,
+                                      const ClusteringParams& params);
 
 }  // namespace pickcell

@@ -74,9 +74,14 @@ GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member) {
             AxisBound(std::move(row_lo), std::move(row_hi))};
 }
 
+void cellMask(const RangeMap& map, const CellIndices& cells, std::vector<uint8_t>* mask) {
+    mask->assign(map.size(), 0);
+    for (CellIndex i : cells) (*mask)[i] = 1;
+}
+
 std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells) {
-    std::vector<uint8_t> mask(map.size(), 0);
-    for (CellIndex i : cells) mask[i] = 1;
+    std::vector<uint8_t> mask;
+    cellMask(map, cells, &mask);
     return mask;
 }
 

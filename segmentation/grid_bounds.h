@@ -61,5 +61,7 @@ GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member);
 
 // 1 for every listed cell, 0 elsewhere; size map.size().
 std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells);
+// The same into *mask, whose memory is reused (see core/scratch.h).
+void cellMask(const RangeMap& map, const CellIndices& cells, std::vector<uint8_t>* mask);
 
 }  // namespace pickcell

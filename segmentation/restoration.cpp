@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "core/scratch.h"
 #include "segmentation/clustering.h"
 
 namespace pickcell {
@@ -20,7 +21,10 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
     const int rows = map.rows(), cols = map.cols();
     const float d = static_cast<float>(metric.distance_mm), d2 = d * d;
     // owner: cluster number; -1 unowned object cell; -2 not an object cell.
-    std::vector<int32_t> owner(map.size(), -2);
+    // Map-sized, reused between calls (core/scratch.h).
+    thread_local std::vector<int32_t> owner_buffer;
+    thread_local std::vector<uint8_t> queued_buffer;
+    std::vector<int32_t>& owner = scratch(owner_buffer, map.size(), int32_t{-2});
     for (CellIndex i : object_cells) owner[i] = -1;
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         for (CellIndex i : clusters[k]) owner[i] = static_cast<int32_t>(k);
@@ -41,7 +45,7 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
     for (CellIndex i : object_cells) {
         if (owner[i] == -1) candidates.push_back(i);
     }
-    std::vector<uint8_t> queued(map.size(), 0);
+    std::vector<uint8_t>& queued = scratch(queued_buffer, map.size(), uint8_t{0});
     std::vector<std::pair<CellIndex, int32_t>> joins;
     for (int step = 1; step <= params.max_steps && !candidates.empty(); ++step) {
         joins.clear();

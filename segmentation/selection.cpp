@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/scratch.h"
+
 namespace pickcell {
 namespace {
 
@@ -44,8 +46,10 @@ std::vector<std::pair<int, int>> touchingPairs(const RangeMap& map,
         }
         return pairs;
     }
-    std::vector<uint16_t> owner(n_cells, kUnowned);
-    std::vector<uint8_t> gap(n_cells, 0);
+    thread_local std::vector<uint16_t> owner_buffer;  // reused (core/scratch.h)
+    thread_local std::vector<uint8_t> gap_buffer;
+    std::vector<uint16_t>& owner = scratch(owner_buffer, n_cells, kUnowned);
+    std::vector<uint8_t>& gap = scratch(gap_buffer, n_cells, uint8_t{0});
     const int max_gap = std::min(max_gap_cells, 255);
     if (object_cells) {
         for (CellIndex i : *object_cells) owner[static_cast<std::size_t>(i)] = kObject;

@@ -61,7 +61,9 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     NeighbourDistances out;
     const int rows = map.rows(), cols = map.cols();
     const std::size_t k = static_cast<std::size_t>(neighbours);
-    const std::vector<uint8_t> member = cellMask(map, cells);
+    thread_local std::vector<uint8_t> member_buffer;  // core/scratch.h
+    cellMask(map, cells, &member_buffer);
+    const std::vector<uint8_t>& member = member_buffer;
     const GridBounds bounds = gridBounds(map, member);
     const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
     out.d_mean.resize(cells.size());

@@ -8,9 +8,11 @@ namespace pickcell {
 
 class UnionFind {
   public:
-    explicit UnionFind(std::size_t n) : parent_(n) {
-        for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<int32_t>(i);
-    }
+    explicit UnionFind(std::size_t n) : parent_(own_) { reset(n); }
+    // Over caller-owned storage (a scratch buffer kept between calls).
+    UnionFind(std::vector<int32_t>& storage, std::size_t n) : parent_(storage) { reset(n); }
+    UnionFind(const UnionFind&) = delete;
+    UnionFind& operator=(const UnionFind&) = delete;
     int32_t find(int32_t i) {
         while (parent_[i] != i) {
             parent_[i] = parent_[parent_[i]];
@@ -30,7 +32,12 @@ class UnionFind {
     }
 
   private:
-    std::vector<int32_t> parent_;
+    void reset(std::size_t n) {
+        parent_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) parent_[i] = static_cast<int32_t>(i);
+    }
+    std::vector<int32_t> own_;
+    std::vector<int32_t>& parent_;
 };
 
 }  // namespace pickcell
