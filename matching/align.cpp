@@ -233,37 +233,26 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
     fine_opt.rotation_tol_rad = params.icp_rotation_tol_deg * M_PI / 180.0;
     if (t.symmetry.kind == Symmetry::Kind::kContinuous) fine_opt.free_axis = t.symmetry.axis;
     if (params.fine_outline) fine_opt.outline_points = t.fine_outline;
-    // The fine ICP in two legs with a check between them: a pair that no
-    // further round can make a candidate stops at the check (see
-    // MatchingParams::fine_check_round). The second leg resumes the gate
-    // schedule where the first left it, so a pair that passes runs the rounds
-    // of one uninterrupted ICP.
-    const int check = params.fine_check_round;
-    const bool two_legs = check > 0 && check < fine_opt.max_iterations;
-    IcpOptions first_leg = fine_opt;
-    if (two_legs) first_leg.max_iterations = check;
-    IcpSummary fine = alignIcp(t.fine, cluster, best.pose, first_leg);
-    if (two_legs && !fine.converged && fine.inliers > 0) {
-        const Eigen::Isometry3d T_check = toWorldPart(fine.pose, t.centroid);
-        DisparityMap dm = computeDisparity(t.points, T_check, cluster);
-        if (dm.overlap_percent < t.min_overlap_percent - params.fine_check_overlap_margin_percent ||
-            dm.error_mm > params.fine_check_error_factor * t.max_error_mm) {
-            out.usable = dm.ok;
-            out.iterations = fine.iterations;
-            out.icp_rms_mm = fine.rms_mm;
-            out.disparity = std::move(dm);
-            out.T_world_part = canonicalPose(T_check, t.symmetry);
-            out.message = "stopped after " + std::to_string(check) +
-                          " fine rounds (OF or EF out of a candidate's reach)";
-            return out;
-        }
-        IcpOptions second_leg = fine_opt;
-        second_leg.max_iterations = fine_opt.max_iterations - check;
-        second_leg.gate_start_mm = std::max(
-            fine_opt.gate_end_mm, fine_opt.gate_start_mm * std::pow(fine_opt.gate_shrink, check));
-        const int first_rounds = fine.iterations;
-        fine = alignIcp(t.fine, cluster, fine.pose, second_leg);
-        fine.iterations += first_rounds;
+    // A pair that no further round can make a candidate stops at the check
+    // (MatchingParams::fine_check_round); one that passes runs on unchanged.
+    DisparityMap at_check;
+    fine_opt.check_round = params.fine_check_round;
+    fine_opt.check = [&](const CentredPose& pose) {
+        at_check = computeDisparity(t.points, toWorldPart(pose, t.centroid), cluster);
+        return !(at_check.overlap_percent <
+                     t.min_overlap_percent - params.fine_check_overlap_margin_percent ||
+                 at_check.error_mm > params.fine_check_error_factor * t.max_error_mm);
+    };
+    const IcpSummary fine = alignIcp(t.fine, cluster, best.pose, fine_opt);
+    if (fine.stopped) {
+        out.usable = at_check.ok;
+        out.iterations = fine.iterations;
+        out.icp_rms_mm = fine.rms_mm;
+        out.T_world_part = canonicalPose(toWorldPart(fine.pose, t.centroid), t.symmetry);
+        out.disparity = std::move(at_check);
+        out.message = "stopped after " + std::to_string(fine.iterations) +
+                      " fine rounds (OF or EF out of a candidate's reach)";
+        return out;
     }
     out.iterations = fine.iterations;
     out.converged = fine.converged;

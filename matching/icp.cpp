@@ -149,7 +149,6 @@ bool IcpOptions::IsValid(std::string* error) const {
     if (max_iterations < 1) e = "max_iterations < 1";
     if (!(gate_end_mm > 0.0 && gate_start_mm >= gate_end_mm)) e = "need 0 < gate_end <= gate_start";
     if (!(gate_shrink > 0.0 && gate_shrink <= 1.0)) e = "gate_shrink outside (0, 1]";
-    if (solver_iterations < 1) e = "solver_iterations < 1";
     if (min_correspondences < 6) e = "min_correspondences < 6 (a pose has 6 dof)";
     if (outline_points < 0) e = "outline_points < 0";
     if (error) *error = e;
@@ -192,6 +191,120 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
     return accepted;
 }
 
+namespace {
+
+// One Ceres solve for the whole ICP, its rounds being Levenberg-Marquardt
+// iterations: the correspondences are renewed whenever Ceres evaluates the
+// Jacobian (at the start and at each accepted point) and kept while it tries a
+// step (the candidate's cost). So each step is computed and tried on its start
+// point's correspondences, as with a solve per round, which also evaluated a
+// Jacobian at every accepted point only to discard it and set the solver up
+// every round: one alignment 2.0-2.5 -> 1.4-1.7 ms, the 13 x 8 workload on 2
+// threads 168-182 -> 146-152 ms (bench_matching 5, old and new binaries
+// alternating), poses equal to the printed digits.
+struct Rounds : ceres::EvaluationCallback {
+    const std::vector<Eigen::Vector3d>* a = nullptr;
+    const ClusterView* cluster = nullptr;
+    const IcpOptions* options = nullptr;
+    std::vector<Correspondence>* corr = nullptr;
+    bool renew = false;
+    int associations = 0;  // rounds started
+    CentredPose current;   // the point of the last association: Ceres' current iterate
+    double gate = 0.0;     // gate of the current round
+    bool too_few = false;
+
+    void PrepareForEvaluation(bool evaluate_jacobians, bool) override {
+        renew = evaluate_jacobians;
+    }
+    double gateOf(int k) const {
+        return std::max(options->gate_end_mm,
+                        options->gate_start_mm * std::pow(options->gate_shrink, k));
+    }
+    // Called from the cost function with the pose Ceres evaluates.
+    void associateAt(const double* q, const double* t) {
+        if (!renew) return;
+        renew = false;
+        gate = gateOf(associations++);
+        const CentredPose pose{Eigen::Quaterniond(q[3], q[0], q[1], q[2]),
+                               Eigen::Vector3d(t[0], t[1], t[2])};
+        current = pose;
+        too_few = associate(*a, *cluster, pose, gate, options->gate_end_mm / 2, *corr, nullptr,
+                            options->outline_points) < options->min_correspondences;
+    }
+};
+
+class RoundCost final : public ceres::CostFunction {
+  public:
+    RoundCost(Rounds* rounds, const std::vector<Correspondence>* corr)
+        : rounds_(rounds), cost_(corr) {
+        set_num_residuals(cost_.num_residuals());
+        *mutable_parameter_block_sizes() = cost_.parameter_block_sizes();
+    }
+    bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+        rounds_->associateAt(x[0], x[1]);
+        return cost_.Evaluate(x, residuals, jacobians);
+    }
+
+  private:
+    Rounds* rounds_;
+    IcpCost cost_;
+};
+
+// Ends a solve: converged once the gate is at its floor and a round's step
+// is below both tolerances (a rejected step, no move, counts as one), aborted
+// on too few correspondences. A step rejected before the gate's floor ends the
+// solve for a restart that re-associates at the start point with the next,
+// tighter gate (Ceres would retry a shorter step from the old correspondences).
+struct Convergence : ceres::IterationCallback {
+    const Rounds* rounds = nullptr;
+    const IcpOptions* options = nullptr;
+    CentredPose before;
+    int attempts_before = 0;  // steps of the earlier solves
+    int attempts = 0;         // steps so far
+    double last_gate = 0.0;   // gate of the last step's correspondences
+    bool converged = false, checked = false, stopped = false, restart = false;
+
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+        if (rounds->too_few) return ceres::SOLVER_ABORT;
+        if (it.iteration == 0) return ceres::SOLVER_CONTINUE;
+        attempts = attempts_before + it.iteration;
+        // The step's correspondences: the latest, or those before them if the
+        // accepted point has renewed them already.
+        last_gate = rounds->gateOf(rounds->associations - (it.step_is_successful ? 2 : 1));
+        const bool floor = last_gate <= options->gate_end_mm;
+        if (!it.step_is_successful) {
+            converged = floor;
+            restart = !floor;
+            return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+        }
+        const Eigen::Quaterniond q_after = rounds->current.q;
+        const Eigen::Vector3d t_after = rounds->current.t;
+        const double dt = (t_after - before.t).norm();
+        Eigen::AngleAxisd step(q_after * before.q.conjugate());
+        Eigen::Vector3d omega = step.angle() * step.axis();
+        if (options->free_axis.squaredNorm() > 0) {
+            const Eigen::Vector3d axis = (q_after * options->free_axis).normalized();
+            omega -= omega.dot(axis) * axis;
+        }
+        before = {q_after, t_after};
+        if (floor && dt < options->translation_tol_mm && omega.norm() < options->rotation_tol_rad) {
+            converged = true;
+            return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+        }
+        if (!checked && options->check && options->check_round > 0 &&
+            attempts >= options->check_round) {
+            checked = true;
+            if (!options->check(before)) {
+                stopped = true;
+                return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+            }
+        }
+        return ceres::SOLVER_CONTINUE;
+    }
+};
+
+}  // namespace
+
 IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
                     const CentredPose& initial, const IcpOptions& options) {
     IcpSummary out;
@@ -201,60 +314,78 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
         out.message = "cluster view is not usable";
         return out;
     }
-    std::vector<Correspondence> corr;
+    std::vector<Correspondence> corr(a.size() +
+                                     std::min<std::size_t>(options.outline_points, a.size()));
     double x_q[4] = {initial.q.x(), initial.q.y(), initial.q.z(), initial.q.w()};
     double x_t[3] = {initial.t.x(), initial.t.y(), initial.t.z()};
-    corr.resize(a.size() + std::min<std::size_t>(options.outline_points, a.size()));
-    ceres::Problem problem;
+    Rounds rounds;
+    rounds.a = &a, rounds.cluster = &cluster, rounds.options = &options, rounds.corr = &corr;
+    ceres::Problem::Options po;
+    po.evaluation_callback = &rounds;
+    ceres::Problem problem(po);
     problem.AddParameterBlock(x_q, 4, new ceres::EigenQuaternionManifold);
     problem.AddParameterBlock(x_t, 3);
-    problem.AddResidualBlock(new IcpCost(&corr), nullptr, x_q, x_t);
+    problem.AddResidualBlock(new RoundCost(&rounds, &corr), nullptr, x_q, x_t);
 
+    Convergence convergence;
+    convergence.rounds = &rounds, convergence.options = &options;
+    convergence.before = initial;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = options.solver_iterations;
     so.num_threads = 1;  // the pairs are the parallel unit
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
-
-    double gate = options.gate_start_mm;
-    out.message = "did not converge within max_iterations";
-    for (int k = 0; k < options.max_iterations; ++k) {
-        gate =
-            std::max(options.gate_end_mm, options.gate_start_mm * std::pow(options.gate_shrink, k));
-        const CentredPose before{Eigen::Quaterniond(x_q[3], x_q[0], x_q[1], x_q[2]),
-                                 Eigen::Vector3d(x_t[0], x_t[1], x_t[2])};
-        if (associate(a, cluster, before, gate, options.gate_end_mm / 2, corr, nullptr,
-                      options.outline_points) < options.min_correspondences) {
-            out.message = "too few correspondences";
-            out.iterations = k + 1;
-            return out;
-        }
+    // Only our test ends the solve: Ceres' own tests compare costs of different
+    // correspondence sets once the set is renewed.
+    so.function_tolerance = 0.0;
+    so.gradient_tolerance = 0.0;
+    so.parameter_tolerance = 0.0;
+    // Every round takes the step of the initial trust region, as a fresh solve
+    // per round did (a round may not inherit a damping its predecessor's
+    // correspondences earned): near Gauss-Newton, mu = 1e-4.
+    so.max_trust_region_radius = so.initial_trust_region_radius;
+    // The candidate's cost is on its start point's correspondences, the costs
+    // Ceres compares a candidate with come from earlier sets: against the
+    // highest cost of the solve (non-monotonic steps over the whole solve) a
+    // Gauss-Newton step is taken as a fresh solve per round took it. The
+    // iterate is Rounds::current, not the lowest-cost point Ceres returns.
+    so.use_nonmonotonic_steps = true;
+    so.max_consecutive_nonmonotonic_steps = options.max_iterations;
+    so.callbacks.push_back(&convergence);
+    for (;;) {
+        so.max_num_iterations = options.max_iterations - convergence.attempts;
         ceres::Solver::Summary summary;
         ceres::Solve(so, &problem, &summary);
-        out.iterations = k + 1;
+        if (rounds.too_few) {
+            out.iterations = std::max(convergence.attempts, 1);
+            out.message = "too few correspondences";
+            return out;
+        }
         if (!summary.IsSolutionUsable()) {
             out.message = "ceres: " + summary.message;
             return out;
         }
-        const Eigen::Quaterniond q_after(x_q[3], x_q[0], x_q[1], x_q[2]);
-        const double dt = (Eigen::Vector3d(x_t[0], x_t[1], x_t[2]) - before.t).norm();
-        Eigen::AngleAxisd step(q_after * before.q.conjugate());
-        Eigen::Vector3d omega = step.angle() * step.axis();
-        if (options.free_axis.squaredNorm() > 0) {
-            const Eigen::Vector3d axis = (q_after * options.free_axis).normalized();
-            omega -= omega.dot(axis) * axis;
-        }
-        const double dr = omega.norm();
-        if (gate <= options.gate_end_mm && dt < options.translation_tol_mm &&
-            dr < options.rotation_tol_rad) {
-            out.converged = true;
-            out.message = "converged";
-            break;
-        }
+        convergence.attempts = convergence.attempts_before +
+                               std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+        if (!convergence.restart || convergence.attempts >= options.max_iterations) break;
+        // The next solve starts at the iterate by renewing the correspondences,
+        // with the next gate.
+        convergence.restart = false;
+        const Eigen::Quaterniond& q = rounds.current.q;
+        x_q[0] = q.x(), x_q[1] = q.y(), x_q[2] = q.z(), x_q[3] = q.w();
+        for (int k = 0; k < 3; ++k) x_t[k] = rounds.current.t[k];
+        convergence.attempts_before = convergence.attempts;
     }
-    out.pose.q = Eigen::Quaterniond(x_q[3], x_q[0], x_q[1], x_q[2]).normalized();
-    out.pose.t = Eigen::Vector3d(x_t[0], x_t[1], x_t[2]);
+    out.iterations = convergence.attempts;
+    out.converged = convergence.converged;
+    out.stopped = convergence.stopped;
+    out.message = out.converged ? "converged"
+                  : out.stopped
+                      ? "stopped by the check after " + std::to_string(out.iterations) + " rounds"
+                      : "did not converge within max_iterations";
+    const double gate = convergence.last_gate > 0.0 ? convergence.last_gate : rounds.gateOf(0);
+    out.pose.q = rounds.current.q.normalized();
+    out.pose.t = rounds.current.t;
     out.gate_mm = gate;
     out.inliers = associate(a, cluster, out.pose, gate, options.gate_end_mm / 2, corr, &out.score,
                             options.outline_points);

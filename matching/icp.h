@@ -2,6 +2,7 @@
 // Fine alignment: point-to-plane ICP on the cluster's organised grid, solved
 // with Ceres on SE(3) (quaternion manifold x R^3).
 #include <Eigen/Geometry>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -25,8 +26,7 @@ struct IcpOptions {
     double gate_shrink = 0.7;          // gate_k = max(end, start * shrink^k)
     double translation_tol_mm = 1e-3;  // convergence: update below both tolerances ...
     double rotation_tol_rad = 1.7e-5;  // ... once the gate has reached its floor
-    int solver_iterations = 1;     // LM steps per round: one Gauss-Newton-like step per association
-    int min_correspondences = 16;  // fewer accepted pairs: the alignment failed
+    int min_correspondences = 16;      // fewer accepted pairs: the alignment failed
     // Continuous symmetry axis (template frame), or zero: the rotation about it
     // is unobservable, so it is left out of the convergence test.
     Eigen::Vector3d free_axis = Eigen::Vector3d::Zero();
@@ -35,12 +35,19 @@ struct IcpOptions {
     // outline by its signed outline distance, from both sides (icp.cpp), so
     // that the footprints cannot slide within each other's slack.
     int outline_points = 0;
+    // After check_round rounds without convergence, check(pose) is asked once
+    // whether to go on; false ends the ICP there (IcpSummary::stopped). It
+    // runs inside the one solve, so an ICP that goes on is the same as one
+    // never checked.
+    int check_round = 0;  // 0 = never
+    std::function<bool(const CentredPose&)> check;
 
     bool IsValid(std::string* error) const;
 };
 
 struct IcpSummary {
     bool converged = false;
+    bool stopped = false;  // IcpOptions::check said not to go on
     int iterations = 0;
     int inliers = 0;  // accepted correspondences of the final pose
     double rms_mm = std::numeric_limits<double>::infinity();  // of the accepted residuals

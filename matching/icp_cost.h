@@ -41,8 +41,8 @@ struct Correspondence {
 
 class IcpCost final : public ceres::CostFunction {
   public:
-    // Reads `corr` at every evaluation (not owned): an ICP round rewrites it
-    // in place and solves the same Problem again.
+    // Reads `corr` at every evaluation (not owned): the ICP renews it in place
+    // between evaluations of one solve (icp.cpp).
     explicit IcpCost(const std::vector<Correspondence>* corr) : corr_(corr) {
         set_num_residuals(static_cast<int>(corr->size()));
         mutable_parameter_block_sizes()->assign({4, 3});
