@@ -23,6 +23,13 @@
 namespace pickcell {
 namespace {
 
+// Empties a recording. (Assigning Recording{} trips GCC 12's -Wmaybe-uninitialized on
+// the moved-from temporary's vectors, a false positive.)
+void discard(Recording& rec) {
+    Recording none;
+    std::swap(rec, none);
+}
+
 using Clock = std::chrono::steady_clock;
 using Code = CameraStatus::Code;
 using Status = ScanResult::Status;
@@ -458,7 +465,7 @@ struct ProfileCamera::Impl {
 
     ScanResult lost(ScanResult r, const std::string& why) {
         r.status = Status::kCameraLost;
-        r.recording = Recording{};  // never hand on a partial map
+        discard(r.recording);  // never hand on a partial map
         r.map = RangeMap{};
         r.message = where() + " " + why + ": it is gone; open() reconnects";
         release(true);
@@ -547,7 +554,7 @@ struct ProfileCamera::Impl {
                 ++r.stats.discarded_blocks;
                 if (info.source_exhausted) {
                     arv_stream_push_buffer(stream, buffer);
-                    rec = Recording{};  // a scan cut short by the end of the source
+                    discard(rec);  // a scan cut short by the end of the source
                     r.map = RangeMap{};
                     r.status = Status::kNoScan;
                     r.message = where() + " has no scan to serve (its scene source is exhausted)";
@@ -638,6 +645,8 @@ struct ProfileCamera::Impl {
     void finish(Recording& rec, RangeMap& map) const {
         rec.missing_value = missingValue();
         rec.sensor_to_world = worldMapping();
+        // The ROI's slice of the column table: the recording rebuilds this map exactly.
+        rec.sensor_to_world.z_column_offset_mm = mapping.z_offset_mm;
         rec.camera = identity;
         rec.scan.roi_offset = p.roi_offset;
         rec.scan.profiles_per_block = p.profiles_per_block;
@@ -668,7 +677,7 @@ struct ProfileCamera::Impl {
             r = std::move(next);
             if (r.status != Status::kIncomplete) break;
             recycle(r);
-            r.recording = Recording{};  // never hand on a partial map
+            discard(r.recording);  // never hand on a partial map
             r.map = RangeMap{};
         }
         return r;

@@ -76,9 +76,9 @@ struct ScanResult {
     std::string message = "grabScan() was not called";
     Recording recording;  // complete and calibrated only when ok()
     // The calibrated map of `recording`, built block by block as they arrive so only the last
-    // block is converted after the scan ends; with no column correction it is bit-identical
-    // to toRangeMap(recording). A column correction (acquisition.column_correction_file) is in
-    // the map only: the recording format does not carry the table yet. Empty unless ok().
+    // block is converted after the scan ends; bit-identical to toRangeMap(recording), which
+    // carries the ROI's slice of a column correction (acquisition.column_correction_file) in
+    // sensor_to_world.z_column_offset_mm. Empty unless ok().
     RangeMap map;
     ScanStatistics stats;
     bool ok() const { return status == Status::kOk; }

@@ -2,12 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/atomic_file.h"
 #include "core/checksum.h"
@@ -55,22 +58,27 @@ LinearAxis readAxis(const YAML::Node& s2w, const char* name, const std::string& 
     return {need<double>(a, "scale", file, where), need<double>(a, "offset", file, where)};
 }
 
+// The list section.key of n numbers, or a FileError naming it.
 template <class T>
-std::vector<T> readRowList(const YAML::Node& rows, const char* key, int n,
-                           const std::string& file) {
-    const YAML::Node v = rows[key];
-    if (!v || !v.IsSequence())
-        throw FileError(file, std::string("missing list 'rows.") + key + "'");
+std::vector<T> readList(const YAML::Node& node, const std::string& section, const char* key, int n,
+                        const std::string& file) {
+    const std::string name = "'" + section + "." + key + "'";
+    const YAML::Node v = node[key];
+    if (!v || !v.IsSequence()) throw FileError(file, "missing list " + name);
     if (static_cast<int>(v.size()) != n) {
-        throw FileError(file, std::string("list 'rows.") + key + "' has " +
-                                  std::to_string(v.size()) + " entries, expected " +
-                                  std::to_string(n));
+        throw FileError(file, "list " + name + " has " + std::to_string(v.size()) +
+                                  " entries, expected " + std::to_string(n));
     }
     try {
         return v.as<std::vector<T>>();
     } catch (const YAML::Exception&) {
-        throw FileError(file, std::string("list 'rows.") + key + "' holds a non-number");
+        throw FileError(file, "list " + name + " holds a non-number");
     }
+}
+
+bool columnTableFits(const Recording& rec) {
+    const std::size_t n = rec.sensor_to_world.z_column_offset_mm.size();
+    return n == 0 || n == static_cast<std::size_t>(rec.cols);
 }
 
 std::string sidecarText(const Recording& rec) {
@@ -111,6 +119,10 @@ std::string sidecarText(const Recording& rec) {
     out << YAML::Key << "sensor_to_world" << YAML::Value << YAML::BeginMap;
     emitAxis(out, "x", rec.sensor_to_world.x);
     emitAxis(out, "z", rec.sensor_to_world.z);
+    if (!rec.sensor_to_world.z_column_offset_mm.empty()) {
+        out << YAML::Key << "z_column_offset_mm" << YAML::Value << YAML::Flow
+            << rec.sensor_to_world.z_column_offset_mm;
+    }
     out << YAML::EndMap;
 
     std::vector<double> y, t;
@@ -142,6 +154,11 @@ std::string rawChecksum(const std::vector<uint16_t>& raw) {
 }
 
 RangeMap toRangeMap(const Recording& rec) {
+    if (!columnTableFits(rec)) {
+        throw std::invalid_argument("toRangeMap: z_column_offset_mm has " +
+                                    std::to_string(rec.sensor_to_world.z_column_offset_mm.size()) +
+                                    " entries for " + std::to_string(rec.cols) + " columns");
+    }
     RangeMap map(rec.rows, rec.cols);
     map.row_info = rec.row_info;
     const SensorToWorld& s = rec.sensor_to_world;
@@ -157,7 +174,10 @@ RangeMap toRangeMap(const Recording& rec) {
             Point3f& p = map.at(r, c);
             p.x = static_cast<float>(s.x.apply(c));
             p.y = y;
-            p.z = static_cast<float>(s.z.apply(v));
+            // Same operation order as mapProfiles(), so live and replayed maps agree.
+            p.z = s.z_column_offset_mm.empty()
+                      ? static_cast<float>(s.z.apply(v))
+                      : static_cast<float>(s.z.offset + s.z.scale * v + s.z_column_offset_mm[c]);
         }
     }
     return map;
@@ -168,8 +188,10 @@ bool isRecording(const std::string& dir) { return fs::is_regular_file(fs::path(d
 void saveRecording(const Recording& rec, const std::string& dir) {
     if (rec.rows <= 0 || rec.cols <= 0 ||
         rec.raw.size() != static_cast<std::size_t>(rec.rows) * rec.cols ||
-        rec.row_info.size() != static_cast<std::size_t>(rec.rows)) {
-        throw FileError(dir, "recording to save is inconsistent (size of raw data or rows)");
+        rec.row_info.size() != static_cast<std::size_t>(rec.rows) || !columnTableFits(rec)) {
+        throw FileError(dir,
+                        "recording to save is inconsistent (size of raw data, rows or column "
+                        "table)");
     }
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -239,11 +261,19 @@ Recording loadRecording(const std::string& dir) {
     const YAML::Node s2w = needMap(root, "sensor_to_world", sidecar);
     rec.sensor_to_world.x = readAxis(s2w, "x", sidecar);
     rec.sensor_to_world.z = readAxis(s2w, "z", sidecar);
+    if (s2w["z_column_offset_mm"]) {
+        auto& dz = rec.sensor_to_world.z_column_offset_mm;
+        dz = readList<double>(s2w, "sensor_to_world", "z_column_offset_mm", rec.cols, sidecar);
+        if (!std::all_of(dz.begin(), dz.end(), [](double v) { return std::isfinite(v); }))
+            throw FileError(sidecar,
+                            "list 'sensor_to_world.z_column_offset_mm' holds a "
+                            "non-finite value");
+    }
 
     const YAML::Node rows = needMap(root, "rows", sidecar);
-    const auto y = readRowList<double>(rows, "y_mm", rec.rows, sidecar);
-    const auto t = readRowList<double>(rows, "timestamp_s", rec.rows, sidecar);
-    const auto enc = readRowList<int64_t>(rows, "encoder", rec.rows, sidecar);
+    const auto y = readList<double>(rows, "rows", "y_mm", rec.rows, sidecar);
+    const auto t = readList<double>(rows, "rows", "timestamp_s", rec.rows, sidecar);
+    const auto enc = readList<int64_t>(rows, "rows", "encoder", rec.rows, sidecar);
     rec.row_info.resize(rec.rows);
     for (int r = 0; r < rec.rows; ++r) rec.row_info[r] = {y[r], t[r], enc[r]};
 

@@ -27,6 +27,10 @@ struct LinearAxis {
 struct SensorToWorld {
     LinearAxis x;  // column index within the recorded width -> x mm
     LinearAxis z;  // raw range value -> z mm
+    // Per recorded column, added after z (a sensor calibration's column table,
+    // acquisition.column_correction_file): z(c, v) = z.apply(v) + z_column_offset_mm[c].
+    // Empty = none; otherwise one entry per column.
+    std::vector<double> z_column_offset_mm;
 };
 
 struct CameraIdentity {

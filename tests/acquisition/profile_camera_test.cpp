@@ -181,7 +181,16 @@ TEST_F(CameraTest, ColumnCorrectionShiftsZPerSensorColumn) {
     ASSERT_TRUE(cam.open().ok()) << cam.status().message;
     const ScanResult scan = cam.grabScan();
     ASSERT_TRUE(scan.ok()) << scan.message;
-    const RangeMap plain = toRangeMap(scan.recording);  // the recording is uncorrected
+    // The recording carries the table: it rebuilds the camera's map bit for bit, also
+    // after a round trip through its files; without the table it is the plain map.
+    expectMapOfRecording(scan);
+    const std::string dir = file + "-recording";
+    saveRecording(scan.recording, dir);
+    EXPECT_TRUE(identical(toRangeMap(loadRecording(dir)), scan.map));
+    std::filesystem::remove_all(dir);
+    Recording bare = scan.recording;
+    bare.sensor_to_world.z_column_offset_mm.clear();
+    const RangeMap plain = toRangeMap(bare);
     int shifted = 0;
     for (int r = 0; r < plain.rows(); ++r) {
         for (int c = 0; c < plain.cols(); ++c) {

@@ -121,6 +121,37 @@ TEST_F(RecordingFiles, RowListOfWrongLengthIsRefused) {
     expectLoadError("'rows.encoder' has 39 entries, expected 40");
 }
 
+// A column correction travels with the recording: z of column c gains its
+// entry, exactly after a round trip; a table that does not fit is refused.
+TEST_F(RecordingFiles, ColumnTableShiftsZAndRoundTrips) {
+    Recording rec = testing::makeRecording();
+    const RangeMap plain = toRangeMap(rec);
+    for (int c = 0; c < rec.cols; ++c) rec.sensor_to_world.z_column_offset_mm.push_back(0.01 * c);
+    const RangeMap corrected = toRangeMap(rec);
+    const int r = 5, c = 7;
+    ASSERT_TRUE(corrected.at(r, c).valid());
+    EXPECT_FLOAT_EQ(corrected.at(r, c).z, float(-3.3 + 0.0625 * rec.raw[r * rec.cols + c] + 0.07));
+    EXPECT_EQ(corrected.at(r, c).x, plain.at(r, c).x);
+    saveRecording(rec, dir_.string());
+    const Recording back = loadRecording(dir_.string());
+    EXPECT_EQ(back.sensor_to_world.z_column_offset_mm, rec.sensor_to_world.z_column_offset_mm);
+    EXPECT_TRUE(identical(toRangeMap(back), corrected));
+
+    const std::string good = read("recording.yaml");
+    write("recording.yaml", std::regex_replace(good, std::regex("z_column_offset_mm: \\[0, "),
+                                               "z_column_offset_mm: ["));
+    expectLoadError("'sensor_to_world.z_column_offset_mm' has 59 entries, expected 60");
+    write("recording.yaml", std::regex_replace(good, std::regex("z_column_offset_mm: \\[0, "),
+                                               "z_column_offset_mm: [.nan, "));
+    expectLoadError("non-finite");
+
+    rec.sensor_to_world.z_column_offset_mm.pop_back();
+    EXPECT_THROW(toRangeMap(rec), std::invalid_argument);
+    fs::remove_all(dir_);
+    EXPECT_THROW(saveRecording(rec, dir_.string()), FileError);
+    EXPECT_FALSE(isRecording(dir_.string()));
+}
+
 TEST_F(RecordingFiles, InconsistentRecordingIsNotWritten) {
     Recording rec = testing::makeRecording();
     rec.raw.pop_back();
