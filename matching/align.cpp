@@ -180,7 +180,7 @@ std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const Clust
 }
 
 Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
-                        const MatchingParams& params) {
+                        const MatchingParams& params, double ef_to_beat_mm) {
     Alignment out;
     if (t.fine.empty() || !cluster.ok) {
         out.message = t.fine.empty() ? "template has no points" : "cluster view is not usable";
@@ -236,12 +236,18 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
     // A pair that no further round can make a candidate stops at the check
     // (MatchingParams::fine_check_round); one that passes runs on unchanged.
     DisparityMap at_check;
+    std::string why_stopped;
     fine_opt.check_round = params.fine_check_round;
     fine_opt.check = [&](const CentredPose& pose) {
         at_check = computeDisparity(t.points, toWorldPart(pose, t.centroid), cluster);
-        return !(at_check.overlap_percent <
-                     t.min_overlap_percent - params.fine_check_overlap_margin_percent ||
-                 at_check.error_mm > params.fine_check_error_factor * t.max_error_mm);
+        if (at_check.overlap_percent <
+                t.min_overlap_percent - params.fine_check_overlap_margin_percent ||
+            at_check.error_mm > params.fine_check_error_factor * t.max_error_mm) {
+            why_stopped = "OF or EF out of a candidate's reach";
+        } else if (at_check.error_mm > ef_to_beat_mm) {
+            why_stopped = "EF out of reach of the cluster's first candidate";
+        }
+        return why_stopped.empty();
     };
     const IcpSummary fine = alignIcp(t.fine, cluster, best.pose, fine_opt);
     if (fine.stopped) {
@@ -250,8 +256,8 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
         out.icp_rms_mm = fine.rms_mm;
         out.T_world_part = canonicalPose(toWorldPart(fine.pose, t.centroid), t.symmetry);
         out.disparity = std::move(at_check);
-        out.message = "stopped after " + std::to_string(fine.iterations) +
-                      " fine rounds (OF or EF out of a candidate's reach)";
+        out.message = "stopped after " + std::to_string(fine.iterations) + " fine rounds (" +
+                      why_stopped + ")";
         return out;
     }
     out.iterations = fine.iterations;

@@ -46,8 +46,11 @@ struct Alignment {
     DisparityMap disparity;
     std::string message = "alignTemplate was not called";
 };
+// ef_to_beat_mm: a fine ICP whose EF at the check (MatchingParams::
+// fine_check_round) is above it stops there, as one that cannot win.
 Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
-                        const MatchingParams& params);
+                        const MatchingParams& params,
+                        double ef_to_beat_mm = std::numeric_limits<double>::infinity());
 
 // T_world_part of a centred pose: p' = R (p - c) + t  =>  [R | t - R c].
 Eigen::Isometry3d toWorldPart(const CentredPose& pose, const Eigen::Vector3d& centroid);

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
 #include <unordered_map>
 
 #include "core/params.h"
@@ -175,6 +178,34 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
     return "";
 }
 
+// Templates of one view by footprint area, closest to the cluster's first:
+// the first is most often the part.
+std::vector<int> byAreaGap(const ClusterView& view, const std::vector<PreparedTemplate>& prepared) {
+    auto gap = [&](int t) {
+        const double a = prepared[t].footprint_mm2, b = view.footprint_mm2;
+        return a > 0 && b > 0 ? std::abs(std::log(a / b)) : std::numeric_limits<double>::max();
+    };
+    std::vector<int> order(prepared.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return gap(a) < gap(b); });
+    return order;
+}
+
+// EF of the aligned pair if it is a candidate the sensor did not see through
+// (the rules of rank()), else +inf.
+double candidateError(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
+                      const Alignment& a, const MatchingParams& params) {
+    const DisparityMap& dm = a.disparity;
+    if (!(a.usable && dm.ok && dm.overlap_percent >= p.min_overlap_percent &&
+          dm.error_mm <= p.max_error_mm))
+        return std::numeric_limits<double>::infinity();
+    const CoverCheck c =
+        checkCover(scene, view, p.points, a.T_world_part, params.cover_margin_mm, p.silhouette);
+    return c.percentOfFootprint(c.seen_through_cells) <= params.max_seen_through_percent
+               ? dm.error_mm
+               : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
@@ -216,8 +247,28 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
-        tbb::parallel_for(0, nt * nv, [&](int i) {
-            pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
+        if (params.fine_check_ef_margin_mm <= 0.0 || nt < 2) {
+            tbb::parallel_for(0, nt * nv, [&](int i) {
+                pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
+            });
+            return;
+        }
+        // Per view, the closest-area template first; its EF, if a candidate,
+        // bounds the fine checks of the view's other templates, which then run
+        // in parallel (nested: idle workers take them from other views, no
+        // barrier). The bound depends on the view's first pair only, so the
+        // result does not depend on the thread count.
+        tbb::parallel_for(0, nv, [&](int v) {
+            const std::vector<int> order = byAreaGap(views[v], prepared);
+            Alignment* row = &pairs[static_cast<std::size_t>(v) * nt];
+            const int first = order[0];
+            row[first] = alignTemplate(prepared[first], views[v], params);
+            const double bound =
+                candidateError(scene, views[v], prepared[first], row[first], params) +
+                params.ef_tie_mm + params.fine_check_ef_margin_mm;
+            tbb::parallel_for(1, nt, [&](int k) {
+                row[order[k]] = alignTemplate(prepared[order[k]], views[v], params, bound);
+            });
         });
     });
 

@@ -81,6 +81,12 @@ struct MatchingParams {
     // threshold less this margin, or above this many times max_error_mm.
     double fine_check_overlap_margin_percent = 10.0;
     double fine_check_error_factor = 2.0;
+    // ... or with an EF at the check more than this (plus ef_tie_mm) above the
+    // EF of the cluster's closest-area template, matched first, if that is an
+    // uncontradicted candidate (match.cpp: the bound comes from that one pair,
+    // so the result does not depend on the thread count). Evidence as above: no
+    // later candidate's EF fell by more than 0.172 mm after round 6. 0 = off.
+    double fine_check_ef_margin_mm = 0.3;
     double icp_distance_start_mm = 4.0;    // correspondence gate of the first round, mm
     double icp_distance_end_mm = 0.5;      // floor of the gate, mm (~5 sigma of the noise)
     double icp_distance_shrink = 0.7;      // gate factor per round
@@ -160,6 +166,10 @@ struct MatchingParams {
                  0, 1000, "");
         v.number("fine_check_overlap_margin_percent", fine_check_overlap_margin_percent,
                  "at the check, OF this far below the threshold stops the pair", 0.0, 100.0, "%");
+        v.number("fine_check_ef_margin_mm", fine_check_ef_margin_mm,
+                 "at the check, EF this much above the cluster's best candidate so far stops the "
+                 "pair (0 = off)",
+                 0.0, 100.0, "mm");
         v.number("fine_check_error_factor", fine_check_error_factor,
                  "at the check, EF above this many times max_error_mm stops the pair", 1.0, 1000.0,
                  "");

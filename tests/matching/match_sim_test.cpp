@@ -183,6 +183,40 @@ TEST_F(MatchSimTest, TheFineCheckStopsOnlyPairsThatCannotBeCandidates) {
     EXPECT_GT(stopped, 0);  // wrong templates whose ICP would run every round
 }
 
+// The EF bound of the check: a near-copy of the right template (5 % larger)
+// stops once the right one, matched first as the closest in area, is a
+// candidate; without the bound it runs on, and the picks are the same.
+TEST_F(MatchSimTest, ATemplateThatCannotBeatTheFirstCandidateStops) {
+    templates.push_back(test::makeTemplate(test::box(31.5, 18.9, 10.5), 9, sensor, 109));
+    auto boundStops = [](const MatchResult& r) {
+        int n = 0;
+        for (const ClusterMatch& m : r.clusters) {
+            for (const TemplateScore& s : m.scores)
+                n += s.message.find("out of reach of the cluster's first candidate") !=
+                     std::string::npos;
+        }
+        return n;
+    };
+    int stopped = 0;
+    for (uint32_t seed : {11u, 12u}) {
+        std::vector<Placed> placed;
+        const test::Scene sc = scene(seed, placed);
+        params.fine_check_ef_margin_mm = 0.3;
+        const MatchResult on = matchClusters(sc.map, sc.clusters, templates, params);
+        params.fine_check_ef_margin_mm = 0.0;
+        const MatchResult off = matchClusters(sc.map, sc.clusters, templates, params);
+        stopped += boundStops(on);
+        EXPECT_EQ(boundStops(off), 0);
+        ASSERT_EQ(on.picks.size(), off.picks.size());
+        for (std::size_t k = 0; k < on.picks.size(); ++k) {
+            EXPECT_EQ(on.picks[k].cluster, off.picks[k].cluster);
+            EXPECT_EQ(on.picks[k].template_index, off.picks[k].template_index);
+            EXPECT_TRUE(on.picks[k].T_world_part.isApprox(off.picks[k].T_world_part, 1e-9));
+        }
+    }
+    EXPECT_GT(stopped, 0);
+}
+
 TEST_F(MatchSimTest, NoTemplatesLeavesEveryClusterUnassigned) {
     std::vector<Placed> placed;
     const test::Scene sc = scene(31, placed);
