@@ -263,8 +263,8 @@ struct SimCameraServer::Impl {
         const guint32 header = std::min<guint32>(block_info::kHeaderBytes, slot.size());
         arv_fake_camera_write_memory(cam, at, header, slot.data());
         if (slot.size() > header)
-            arv_fake_camera_write_memory(cam, at + header, static_cast<guint32>(slot.size()) - header,
-                                         slot.data() + header);
+            arv_fake_camera_write_memory(
+                cam, at + header, static_cast<guint32>(slot.size()) - header, slot.data() + header);
         ++blocks;
     }
 
