@@ -164,7 +164,7 @@ matching:
   fine_check_round: 6
   # at the check, OF this far below the threshold stops the pair ([0, 100] %)
   fine_check_overlap_margin_percent: 10
-  # at the check, EF this much above the cluster's best candidate so far stops the pair (0 = off) ([0, 100] mm)
+  # at the check, EF this much (plus ef_tie_mm) above that of the cluster's closest-area template, if a candidate, stops the pair (0 = off) ([0, 100] mm)
   fine_check_ef_margin_mm: 0.29999999999999999
   # at the check, EF above this many times max_error_mm stops the pair ([1, 1000])
   fine_check_error_factor: 2

@@ -247,7 +247,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
-        if (params.fine_check_ef_margin_mm <= 0.0 || nt < 2) {
+        // Without the check there is no bound to use: every pair at once.
+        if (params.fine_check_ef_margin_mm <= 0.0 || params.fine_check_round <= 0 || nt < 2) {
             tbb::parallel_for(0, nt * nv, [&](int i) {
                 pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
             });

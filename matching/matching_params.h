@@ -167,8 +167,8 @@ struct MatchingParams {
         v.number("fine_check_overlap_margin_percent", fine_check_overlap_margin_percent,
                  "at the check, OF this far below the threshold stops the pair", 0.0, 100.0, "%");
         v.number("fine_check_ef_margin_mm", fine_check_ef_margin_mm,
-                 "at the check, EF this much above the cluster's best candidate so far stops the "
-                 "pair (0 = off)",
+                 "at the check, EF this much (plus ef_tie_mm) above that of the cluster's "
+                 "closest-area template, if a candidate, stops the pair (0 = off)",
                  0.0, 100.0, "mm");
         v.number("fine_check_error_factor", fine_check_error_factor,
                  "at the check, EF above this many times max_error_mm stops the pair", 1.0, 1000.0,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 
 #include "matching/match.h"
 #include "part_scenes.h"
@@ -63,6 +64,17 @@ class MatchSimTest : public ::testing::Test {
                                                21.5 + 43 * (s / 3) + jitter(rng))});
         }
         return test::render(parts, placed, 650, 867, 0.0, 0.0, sensor, seed);
+    }
+    // The scene of `seed` matched once after set(true) and once after set(false).
+    std::pair<MatchResult, MatchResult> matchOnOff(uint32_t seed,
+                                                   const std::function<void(bool)>& set) {
+        std::vector<Placed> placed;
+        const test::Scene sc = scene(seed, placed);
+        set(true);
+        MatchResult on = matchClusters(sc.map, sc.clusters, templates, params);
+        set(false);
+        MatchResult off = matchClusters(sc.map, sc.clusters, templates, params);
+        return {std::move(on), std::move(off)};
     }
     std::vector<Part> parts;
     std::vector<Template> templates;
@@ -151,12 +163,8 @@ TEST_F(MatchSimTest, SameResultForOneAndManyThreads) {
 TEST_F(MatchSimTest, TheFineCheckStopsOnlyPairsThatCannotBeCandidates) {
     int stopped = 0;
     for (uint32_t seed : {11u, 12u}) {
-        std::vector<Placed> placed;
-        const test::Scene sc = scene(seed, placed);
-        params.fine_check_round = 6;
-        const MatchResult on = matchClusters(sc.map, sc.clusters, templates, params);
-        params.fine_check_round = 0;
-        const MatchResult off = matchClusters(sc.map, sc.clusters, templates, params);
+        const auto [on, off] =
+            matchOnOff(seed, [&](bool check) { params.fine_check_round = check ? 6 : 0; });
         ASSERT_EQ(on.clusters.size(), off.clusters.size());
         for (std::size_t c = 0; c < on.clusters.size(); ++c) {
             const ClusterMatch &a = on.clusters[c], &b = off.clusters[c];
@@ -199,12 +207,8 @@ TEST_F(MatchSimTest, ATemplateThatCannotBeatTheFirstCandidateStops) {
     };
     int stopped = 0;
     for (uint32_t seed : {11u, 12u}) {
-        std::vector<Placed> placed;
-        const test::Scene sc = scene(seed, placed);
-        params.fine_check_ef_margin_mm = 0.3;
-        const MatchResult on = matchClusters(sc.map, sc.clusters, templates, params);
-        params.fine_check_ef_margin_mm = 0.0;
-        const MatchResult off = matchClusters(sc.map, sc.clusters, templates, params);
+        const auto [on, off] = matchOnOff(
+            seed, [&](bool bound) { params.fine_check_ef_margin_mm = bound ? 0.3 : 0.0; });
         stopped += boundStops(on);
         EXPECT_EQ(boundStops(off), 0);
         ASSERT_EQ(on.picks.size(), off.picks.size());
