@@ -134,10 +134,18 @@ matching:
   max_unseen_percent: 20
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
-  # match each cluster together with the clusters only it lies over, as one part if its template explains every piece (more parts found, knobs pickable; off: see docs/evaluation.md) (true | false)
-  join_fragments: false
+  # match each cluster together with the clusters only it lies over, as one part if its template explains every piece, picked only in the clear (true | false)
+  join_fragments: true
   # share of each piece the joined match must explain (within cover_margin_mm) ([0, 100] %)
   fragment_explained_percent: 90
+  # also match the clusters segmentation judged occluded; pick one only if its aligned silhouette is in the clear (true | false)
+  review_occluded: true
+  # a joined or reviewed part is picked only if no surface higher than its outline lies this close to it ([0, 100] cells)
+  clearance_cells: 3
+  # a joined or reviewed part is picked only if at most this share of its aligned footprint and silhouette is unseen ([0, 100] %)
+  clear_max_unseen_percent: 5
+  # a joined or reviewed part is picked only if no unseen cell of it lies in a dark region reaching a higher surface within this distance ([0, 10000] cells)
+  clear_shadow_reach_cells: 170
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
   coarse_method: yaw_sweep
   # spacing of the yaw hypotheses ([1, 90] deg)

@@ -1,6 +1,7 @@
 #include "matching/cover_check.h"
 
 #include <cmath>
+#include <limits>
 
 namespace pickcell {
 namespace {
@@ -109,6 +110,124 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         if (coveredAt(i, h)) ++out.covered_cells;
     }
     return out;
+}
+
+int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
+                  const std::vector<Eigen::Vector3f>& outline_points,
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
+    const double up = cluster.projection.towardSensor();
+    const std::unordered_map<CellIndex, double> outline =
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
+    if (outline.empty()) return 0;
+    // Dense window around the outline, clearance_cells wider on every side.
+    const int k = clearance_cells;
+    int r0 = scene.rows(), r1 = -1, c0 = scene.cols(), c1 = -1;
+    for (const auto& [i, h] : outline) {
+        r0 = std::min(r0, scene.rowOf(i)), r1 = std::max(r1, scene.rowOf(i));
+        c0 = std::min(c0, scene.colOf(i)), c1 = std::max(c1, scene.colOf(i));
+    }
+    r0 = std::max(0, r0 - k), c0 = std::max(0, c0 - k);
+    r1 = std::min(scene.rows() - 1, r1 + k), c1 = std::min(scene.cols() - 1, c1 + k);
+    const int rows = r1 - r0 + 1, cols = c1 - c0 + 1;
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    std::vector<double> lowest(static_cast<std::size_t>(rows) * cols, kNone), pass(lowest.size());
+    for (const auto& [i, h] : outline)
+        lowest[static_cast<std::size_t>(scene.rowOf(i) - r0) * cols + (scene.colOf(i) - c0)] = h;
+    // Per cell, the lowest outline height within k cells (a separable min
+    // filter): a surface above it there is higher than the part where they meet.
+    for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols; ++c) {
+            double m = kNone;
+            for (int d = std::max(0, c - k); d <= std::min(cols - 1, c + k); ++d)
+                m = std::min(m, lowest[static_cast<std::size_t>(r) * cols + d]);
+            pass[static_cast<std::size_t>(r) * cols + c] = m;
+        }
+    }
+    int crowded = 0;
+    for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols; ++c) {
+            double h = kNone;
+            for (int d = std::max(0, r - k); d <= std::min(rows - 1, r + k); ++d)
+                h = std::min(h, pass[static_cast<std::size_t>(d) * cols + c]);
+            const int row = r0 + r, col = c0 + c;
+            const Point3f& s = scene.at(row, col);
+            if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
+            const int w = cluster.windowIndex(row, col);
+            if (w >= 0 && cluster.valid(w)) continue;  // the part itself
+            crowded += onSurface(scene, row, col) ? 1 : 0;
+        }
+    }
+    return crowded;
+}
+
+int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
+                     const std::vector<Eigen::Vector3f>& outline_points,
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm) {
+    const double up = cluster.projection.towardSensor();
+    const std::unordered_map<CellIndex, double> outline =
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
+    const int cols = scene.cols();
+    int r0 = scene.rows(), r1 = -1, c0 = cols, c1 = -1;
+    for (const auto& [i, h] : outline) {
+        r0 = std::min(r0, scene.rowOf(i)), r1 = std::max(r1, scene.rowOf(i));
+        c0 = std::min(c0, scene.colOf(i)), c1 = std::max(c1, scene.colOf(i));
+    }
+    r0 -= reach_cells, r1 += reach_cells, c0 -= reach_cells, c1 += reach_cells;
+    auto inWindow = [&](int r, int c) { return r >= r0 && r <= r1 && c >= c0 && c <= c1; };
+    // Flood each dark region from the part's unseen inner cells; the region's
+    // reference height is the lowest top of the part where it enters it.
+    std::unordered_map<CellIndex, int> region;  // dark cell -> region
+    std::vector<int> region_cells;              // unseen inner cells per region
+    std::vector<CellIndex> stack;
+    int dark_contact = 0;
+    for (const auto& [seed, seed_h] : outline) {
+        const int sr = scene.rowOf(seed), sc = scene.colOf(seed);
+        if (scene[seed].valid() || region.count(seed) || sr == 0 || sc == 0 ||
+            sr + 1 == scene.rows() || sc + 1 == cols)
+            continue;
+        const bool inner = outline.count(seed - 1) && outline.count(seed + 1) &&
+                           outline.count(seed - cols) && outline.count(seed + cols);
+        if (!inner) continue;
+        const int id = static_cast<int>(region_cells.size());
+        region_cells.push_back(0);
+        double h_ref = seed_h;
+        bool reaches = false;
+        std::vector<double> foreign;  // heights of the surfaces bordering the region
+        stack.assign(1, seed);
+        region.emplace(seed, id);
+        while (!stack.empty()) {
+            const CellIndex i = stack.back();
+            stack.pop_back();
+            const auto in_outline = outline.find(i);
+            if (in_outline != outline.end()) {
+                h_ref = std::min(h_ref, in_outline->second);
+                ++region_cells[id];
+            }
+            const int row = scene.rowOf(i), col = scene.colOf(i);
+            for (int dr = -1; dr <= 1; ++dr) {
+                for (int dc = -1; dc <= 1; ++dc) {
+                    const int r = row + dr, c = col + dc;
+                    if (r < 0 || c < 0 || r >= scene.rows() || c >= cols) continue;
+                    if (!inWindow(r, c)) {
+                        reaches = true;  // leaves the window: unknown, assume the worst
+                        continue;
+                    }
+                    const CellIndex n = scene.index(r, c);
+                    const Point3f& p = scene[n];
+                    if (!p.valid()) {
+                        if (region.emplace(n, id).second) stack.push_back(n);
+                        continue;
+                    }
+                    const int w = cluster.windowIndex(r, c);
+                    if (w >= 0 && cluster.valid(w)) continue;  // the part itself
+                    foreign.push_back(up * p.z);
+                }
+            }
+        }
+        for (double z : foreign) reaches = reaches || z > h_ref + margin_mm;
+        if (reaches) dark_contact += region_cells[id];
+    }
+    return dark_contact;
 }
 
 }  // namespace pickcell

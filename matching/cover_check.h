@@ -60,4 +60,24 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,
                       const std::vector<Eigen::Vector3f>& silhouette = {});
 
+// Scene cells, not the cluster's own, within clearance_cells (Chebyshev) of
+// the aligned outline (silhouette if known, else the scanned points) whose
+// surface lies more than margin_mm above the outline's highest z at a cell
+// that close: a neighbour over or pressed against the part's flank, which
+// the cover test (inner silhouette cells only) cannot tell from a neighbour
+// that merely lies beside it.
+int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
+                  const std::vector<Eigen::Vector3f>& outline_points,
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm);
+
+// Unseen cells of the aligned footprint (silhouette if known) in regions of
+// no data that enter it at an inner cell and reach, within reach_cells of the footprint's box,
+// a surface (not the cluster's own) higher than the part where the region
+// enters it, or leaves that window: what the sensor did not see there may be
+// that surface's overhang lying on the part (a cover hidden in its own or a
+// neighbour's shadow).
+int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
+                     const std::vector<Eigen::Vector3f>& outline_points,
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm);
+
 }  // namespace pickcell

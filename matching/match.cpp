@@ -178,6 +178,33 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
     return "";
 }
 
+// A match that overrules segmentation's occlusion judgment (a reviewed
+// cluster, or fragments joined to their cluster) is picked only if the part
+// is in the clear: no other surface higher than its outline close to it, and
+// little of it unseen. Empty if it is; sets m.crowding_cells.
+std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
+                        ClusterMatch& m, const MatchingParams& params) {
+    const TemplateScore& s = m.scores[m.pick.template_index];
+    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
+    m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
+                                     params.cover_margin_mm);
+    if (m.crowding_cells > 0)
+        return "may be covered: another surface is higher than its outline in " +
+               std::to_string(m.crowding_cells) + " cells close to it";
+    const double silhouette_unseen =
+        100.0 * s.cover.silhouette_unseen_cells / std::max(1, s.cover.silhouette_cells);
+    if (std::max(s.cover.percentOfFootprint(s.cover.unseen_cells), silhouette_unseen) >
+        params.clear_max_unseen_percent)
+        return "may be covered: too much of it unseen to overrule segmentation's occlusion";
+    m.dark_contact_cells =
+        darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
+                         params.cover_margin_mm);
+    if (m.dark_contact_cells > 0)
+        return "may be covered: " + std::to_string(m.dark_contact_cells) +
+               " unseen cells of it lie in a shadow that reaches a higher surface";
+    return "";
+}
+
 // Templates of one view by footprint area, closest to the cluster's first:
 // the first is most often the part.
 std::vector<int> byAreaGap(const ClusterView& view, const std::vector<PreparedTemplate>& prepared) {
@@ -230,13 +257,19 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     std::vector<CellBox> unselected_box;
     for (const CellIndices& cells : unselected.cells)
         unselected_box.push_back(boundingBox(scene, cells));
-    const int nv = nc + static_cast<int>(unions.size());
+    // Then, under review_occluded, every unselected cluster on its own.
+    const int nu = static_cast<int>(unions.size());
+    const int nr = params.review_occluded ? static_cast<int>(unselected.cells.size()) : 0;
+    const int nv = nc + nu + nr;
     auto cellsOf = [&](int v) -> const CellIndices& {
-        return v < nc ? clusters[v] : unions[v - nc];
+        return v < nc ? clusters[v] : v < nc + nu ? unions[v - nc] : unselected.cells[v - nc - nu];
     };
     std::vector<PreparedTemplate> prepared(nt);
     std::vector<ClusterView> views(nv);
     std::vector<Alignment> pairs(static_cast<std::size_t>(nt) * nv);
+
+    std::vector<int> own_crowding(nr, 0);
+    auto skipped = [&](int v) { return v >= nc + nu && own_crowding[v - nc - nu] > 0; };
 
     tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
     arena.execute([&] {
@@ -247,10 +280,24 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
+        // A reviewed cluster whose own cells are crowded is crowded under any
+        // pose that covers them (the aligned outline holds them at their
+        // heights): it is not aligned at all.
+        tbb::parallel_for(0, nr, [&](int h) {
+            const ClusterView& view = views[nc + nu + h];
+            if (!view.ok) return;
+            std::vector<Eigen::Vector3f> own;
+            own.reserve(view.count);
+            for (const Eigen::Vector3f& p : view.points)
+                if (!std::isnan(p.z())) own.push_back(p);
+            own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
+                                            params.clearance_cells, params.cover_margin_mm);
+        });
         // Without the check there is no bound to use: every pair at once.
         if (params.fine_check_ef_margin_mm <= 0.0 || params.fine_check_round <= 0 || nt < 2) {
             tbb::parallel_for(0, nt * nv, [&](int i) {
-                pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
+                if (!skipped(i / nt))
+                    pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
             });
             return;
         }
@@ -260,6 +307,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         // barrier). The bound depends on the view's first pair only, so the
         // result does not depend on the thread count.
         tbb::parallel_for(0, nv, [&](int v) {
+            if (skipped(v)) return;
             const std::vector<int> order = byAreaGap(views[v], prepared);
             Alignment* row = &pairs[static_cast<std::size_t>(v) * nt];
             const int first = order[0];
@@ -323,7 +371,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.pick.covered_cells = m.scores[t].cover.covered_cells;
         m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
         m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
-        const std::string cover_reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
+        std::string cover_reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
+        if (cover_reason.empty() && m.joined_fragments)
+            cover_reason = clearReason(scene, views[v], prepared[t], m, params);
         m.covered = !cover_reason.empty();
         if (m.covered) {
             m.reason = cover_reason;
@@ -331,9 +381,65 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             m.reason = "at the edge of the scan: the part may be cut";
         }
     };
-    arena.execute([&] { tbb::parallel_for(0, nc, decide); });
+    // A reviewed cluster is picked only if its winner passes every test
+    // above and nothing of its silhouette is crowded or unseen.
+    std::vector<ClusterMatch> reviewed(nr);
+    auto review = [&](int h) {
+        const int v = nc + nu + h;
+        ClusterMatch& m = reviewed[h];
+        if (own_crowding[h] > 0) {
+            m.reviewed = h;
+            m.crowding_cells = own_crowding[h];
+            m.reason = "not reviewed: another surface is higher than its own cells close to them";
+            return;
+        }
+        m = scoreView(scene, views[v], &pairs[static_cast<std::size_t>(v) * nt], prepared,
+                      templates, params);
+        m.reviewed = h;
+        if (!m.assigned) return;
+        const int t = m.pick.template_index;
+        const TemplateScore& s = m.scores[t];
+        const std::unordered_map<CellIndex, double> top =
+            templateTop(scene, views[v].projection, prepared[t].points, s.T_world_part);
+        m.hidden_piece = hiddenPiece(scene, top, views[v].projection.towardSensor(), unselected,
+                                     unselected_box, {h}, params);
+        m.pick = makePick(-1, t, templates[t], s, views[v]);
+        m.pick.covered_cells = s.cover.covered_cells;
+        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
+        std::string reason = coverReason(s.cover, m.hidden_piece, params);
+        if (reason.empty()) reason = clearReason(scene, views[v], prepared[t], m, params);
+        m.covered = !reason.empty();
+        if (m.covered) {
+            m.reason = reason;
+        } else if (m.at_edge) {
+            m.reason = "at the edge of the scan: the part may be cut";
+        } else {
+            m.reason = "assigned (judged occluded by segmentation, found in the clear)";
+            m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
+        }
+    };
+    arena.execute([&] {
+        tbb::parallel_for(0, nc, decide);
+        tbb::parallel_for(0, nr, review);
+    });
+    // A reviewed cluster that a selected match took as a fragment or found to
+    // be a hidden piece of its part is that part's, not one of its own.
+    std::vector<bool> taken(nr, false);
+    for (int c = 0; c < nc && nr > 0; ++c) {
+        const ClusterMatch& m = out.clusters[c];
+        if (m.hidden_piece >= 0) taken[m.hidden_piece] = true;
+        if (m.joined_fragments)
+            for (int f : fragments_of[c]) taken[f] = true;
+    }
+    for (int h = 0; h < nr; ++h) {
+        ClusterMatch& m = reviewed[h];
+        if (taken[h] || !m.assigned || m.covered || m.at_edge) continue;
+        m.pick.cluster = static_cast<int>(out.clusters.size());
+        chosen_view.push_back(nc + nu + h);
+        out.clusters.push_back(std::move(m));
+    }
 
-    for (int c = 0; c < nc; ++c) {
+    for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
         ClusterMatch& m = out.clusters[c];
         if (!m.assigned || m.covered || m.at_edge) continue;
         const int v = chosen_view[c], t = m.pick.template_index;
@@ -363,7 +469,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {
         return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
     });
-    out.alignments = nt * nv;
+    out.alignments =
+        nt * (nv - static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
+                                                  [](int n) { return n > 0; })));
     out.ok = true;
     out.message =
         std::to_string(out.picks.size()) + " of " + std::to_string(nc) + " clusters assigned";

@@ -60,6 +60,12 @@ struct ClusterMatch {
     // template explains although it is no piece of this match: a piece of the
     // part under another cluster, so the part is covered. -1 if none.
     int hidden_piece = -1;
+    // An unselected cluster (UnselectedClusters::cells index) that this match
+    // reviewed and found in the clear (MatchingParams::review_occluded), -1
+    // for the clusters matchClusters was given.
+    int reviewed = -1;
+    int crowding_cells = 0;      // reviewed or joined matches: crowdingCells of the winner
+    int dark_contact_cells = 0;  // ... and its darkContactCells (if not crowded)
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
     Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge
@@ -69,7 +75,9 @@ struct ClusterMatch {
 struct MatchResult {
     bool ok = false;
     std::string message = "matchClusters was not called";
-    std::vector<ClusterMatch> clusters;  // one per input cluster
+    // One per input cluster, then one per reviewed unselected cluster found
+    // in the clear (ClusterMatch::reviewed), in unselected order.
+    std::vector<ClusterMatch> clusters;
     std::vector<Pick> picks;  // assigned clusters neither covered nor at the edge, in pick order
     int alignments = 0;
     double seconds = 0.0;  // wall time
@@ -95,6 +103,13 @@ struct UnselectedClusters {
 // (explainedPercent >= fragment_explained_percent), else c is matched alone.
 // Whichever wins, if its template also explains another unselected cluster,
 // that is a piece of the part lying under something else: covered, no pick.
+// A joined part is picked only in the clear (matching_params.h).
+//
+// With params.review_occluded every unselected cluster is matched as well; one
+// whose winner passes every test of a selected cluster and is in the clear
+// (crowdingCells none, at most clear_max_unseen_percent unseen) is appended to
+// the result as a cluster of its own, unless a selected cluster's match took
+// it as a fragment or as a hidden piece.
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
                           const std::vector<Template>& templates, const MatchingParams& params,
                           const UnselectedClusters& unselected = {});

@@ -40,14 +40,38 @@ struct MatchingParams {
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
 
-    // --- fragments (match.h): a part split by segmentation, matched whole ---
-    // Off by default: over 100 scenes it adds 51 right picks (knobs become
-    // pickable) but 3 covered parts whose cover hides in a shadow (their own
-    // or the neighbour's), which no check on this view can see yet.
-    bool join_fragments = false;
+    // --- overruling segmentation's occlusion judgment (match.h) ---
+    // Segmentation calls the lower of two touching clusters occluded. That is
+    // right for a part under another, but it also drops a part that lies
+    // beside a taller one, and the lower piece of a part split at its own step
+    // (a knob's foot under its head). Two matches overrule it:
+    //  - join_fragments: a cluster is also matched together with its
+    //    fragments (clusters under it and nothing else); one part if the
+    //    winner explains every piece on its own.
+    //  - review_occluded: every unselected cluster is matched on its own too.
+    // Either is picked only if the part is in the clear: the usual cover,
+    // seen-through and edge tests, at most clear_max_unseen_percent of its
+    // footprint and silhouette unseen, and no other surface higher than its
+    // outline within clearance_cells of it (a neighbour over or pressed
+    // against a flank, which the cover test cannot tell from one beside it).
+    // `eval --scenes 100 --seed 1`, both off -> on: found 67.2 -> 76.2 %,
+    // 442 -> 475 picks, false picks 12 -> 12 (the same ones). Review alone:
+    // 27 more right picks; at 2 cells 35 more and 2 false (discs a neighbour
+    // overhangs by 11-14 cells); at 4 cells 22 more; with neither clearance
+    // nor unseen limit 72 more and 11 false. Joining without the clear rule:
+    // 3 false (covers in shadows).
+    bool join_fragments = true;
     // Share of each piece's cells the union's winner must explain (within
     // cover_margin_mm of its top surface) for the pieces to be one part, %.
     double fragment_explained_percent = 90.0;
+    bool review_occluded = true;
+    int clearance_cells = 3;  // 0.45 mm at the simulated camera's 0.15 mm pitch
+    double clear_max_unseen_percent = 5.0;
+    // ... and none of its unseen cells lies in a dark region that reaches a
+    // surface higher than the part within this many cells of it (a cover's
+    // overhang hidden in a shadow; darkContactCells). 170 cells = 25 mm: the
+    // shadow a 25 mm step casts at 45 degrees.
+    int clear_shadow_reach_cells = 170;
 
     // --- coarse alignment (no initial guess) ---
     // yaw_sweep: parts resting on the plate, template taught on the same face:
@@ -130,11 +154,25 @@ struct MatchingParams {
                  "cells");
         v.flag("join_fragments", join_fragments,
                "match each cluster together with the clusters only it lies over, as one part "
-               "if its template explains every piece (more parts found, knobs pickable; "
-               "off: see docs/evaluation.md)");
+               "if its template explains every piece, picked only in the clear");
         v.number("fragment_explained_percent", fragment_explained_percent,
                  "share of each piece the joined match must explain (within cover_margin_mm)", 0.0,
                  100.0, "%");
+        v.flag("review_occluded", review_occluded,
+               "also match the clusters segmentation judged occluded; pick one only if its "
+               "aligned silhouette is in the clear");
+        v.number("clearance_cells", clearance_cells,
+                 "a joined or reviewed part is picked only if no surface higher than its outline "
+                 "lies this close to it",
+                 0, 100, "cells");
+        v.number("clear_max_unseen_percent", clear_max_unseen_percent,
+                 "a joined or reviewed part is picked only if at most this share of its aligned "
+                 "footprint and silhouette is unseen",
+                 0.0, 100.0, "%");
+        v.number("clear_shadow_reach_cells", clear_shadow_reach_cells,
+                 "a joined or reviewed part is picked only if no unseen cell of it lies in a "
+                 "dark region reaching a higher surface within this distance",
+                 0, 10000, "cells");
         v.choice("coarse_method", coarse_method,
                  "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
                  "rotation",

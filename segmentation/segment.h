@@ -42,6 +42,10 @@ struct SegmentedCluster {
     // pick cycle when the matcher joined the fragments; its cells are then in
     // that cluster's cells too), -1 if none.
     int joined_into = -1;
+    // Selected by the pick cycle although segmentation judged it occluded:
+    // the matcher found the identified part in the clear (matching/match.h,
+    // review_occluded).
+    bool reviewed = false;
 };
 
 struct StageTimings {  // wall-clock ms

@@ -92,6 +92,7 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
             ++s.joined_fragments;
             continue;
         }
+        s.reviewed += clusters[k].reviewed ? 1 : 0;
         cluster_counts[k] = partCounts(truth, clusters[k].cells);
         cluster_part[k] = majorityPart(truth, clusters[k].cells);
         for (const auto& [label, c] : cluster_counts[k]) held[static_cast<std::size_t>(label)] += c;
@@ -158,7 +159,7 @@ Spread spread(std::vector<double> values) {
 
 nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
     int pickable = 0, found = 0, selected = 0, covered = 0, identified = 0, misidentified = 0,
-        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0;
+        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0, reviewed = 0;
     std::vector<double> err_mm, err_deg, cycle;
     std::map<std::string, std::vector<double>> stages;
     nlohmann::json false_list = nlohmann::json::array();
@@ -174,6 +175,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
         over += s.over_segmented;
         under += s.under_segmented;
         joined += s.joined_fragments;
+        reviewed += s.reviewed;
         picks += s.picks;
         failed += s.cycle_ok ? 0 : 1;
         err_mm.insert(err_mm.end(), s.pose_error_mm.begin(), s.pose_error_mm.end());
@@ -211,6 +213,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
             {"over_segmented", over},
             {"under_segmented", under},
             {"joined_fragments", joined},
+            {"reviewed_clusters", reviewed},
             {"identified", identified},
             {"misidentified", misidentified},
             {"identification_rate", ratio(identified, selected)},
@@ -253,6 +256,7 @@ std::string summaryTable(const std::vector<SceneScore>& scenes) {
     row("over- / under-segmented", std::to_string(j["over_segmented"].get<int>()) + " / " +
                                        std::to_string(j["under_segmented"].get<int>()));
     row("fragments joined by the matcher", std::to_string(j["joined_fragments"].get<int>()));
+    row("occluded, picked clear by matcher", std::to_string(j["reviewed_clusters"].get<int>()));
     out += "identification (selected clusters)\n";
     row("correct / wrong / unassigned", std::to_string(j["identified"].get<int>()) + " / " +
                                             std::to_string(j["misidentified"].get<int>()) + " / " +

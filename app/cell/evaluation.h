@@ -45,11 +45,12 @@ struct SceneScore {
     std::string message;
     int parts = 0;              // parts in the scene
     int pickable_parts = 0;     // nothing lies over them and they are seen
-    int selected_clusters = 0;  // clusters segmentation kept
+    int selected_clusters = 0;  // clusters segmentation kept, and the reviewed ones
     int pickable_found = 0;     // pickable parts that are exactly one selected cluster
     int over_segmented = 0;     // parts split over two or more clusters
     int under_segmented = 0;    // selected clusters holding two or more parts
     int joined_fragments = 0;   // clusters the matcher joined to another (one part)
+    int reviewed = 0;           // selected clusters the matcher added (review_occluded)
     int covered_selected = 0;   // selected clusters whose part is covered
     int identified = 0;         // selected clusters matched as their true part
     int misidentified = 0;      // ... matched as another part, or matched while no part

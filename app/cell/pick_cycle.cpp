@@ -137,6 +137,17 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         return out;
     }
     joinMatchedFragments(map, out);
+    // Reviewed clusters the matcher found in the clear join the selection.
+    std::vector<int> unselected_cluster(unselected.cells.size());
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+        if (unselected_index[k] >= 0) unselected_cluster[unselected_index[k]] = static_cast<int>(k);
+    }
+    for (std::size_t m = selected.size(); m < out.matching.clusters.size(); ++m) {
+        const int k = unselected_cluster[out.matching.clusters[m].reviewed];
+        SegmentedCluster& c = out.segmentation.clusters[static_cast<std::size_t>(k)];
+        c.selected = c.reviewed = true;
+        out.selected.push_back(k);
+    }
     int id = 0;
     for (const Pick& p : out.matching.picks) {
         RobotPick rp;
@@ -188,6 +199,7 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
                             {"mean_z_mm", round4(c.mean_z_mm)},
                             {"box", {c.box.row_min, c.box.col_min, c.box.row_max, c.box.col_max}}});
         if (c.joined_into >= 0) clusters[k]["joined_into"] = c.joined_into;
+        if (c.reviewed) clusters[k]["reviewed"] = true;
     }
     for (std::size_t m = 0; m < outcome.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = outcome.matching.clusters[m];

@@ -90,15 +90,20 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
     for (std::size_t i = 0; i < judged.size(); ++i) {
         const JudgedPick& c = judged[i];
         const Pick& p = cycle.matching.picks[i];
-        const CoverCheck& cover = cycle.matching.clusters[p.cluster].scores[p.template_index].cover;
+        const ClusterMatch& cm = cycle.matching.clusters[p.cluster];
+        const CoverCheck& cover = cm.scores[p.template_index].cover;
         spdlog::debug(
             "  pick {}: {} (truth {}{}), {:.3f} mm, {:.3f} deg, OF {:.1f}, EF {:.3f}, "
-            "covered {} through {} unseen {:.1f} % silhouette unseen {:.1f} %{} {}",
+            "covered {} through {} unseen {:.1f} % silhouette unseen {:.1f} %{}{} {}",
             c.pick_id, c.picked_as, c.truth, c.pickable ? "" : ", covered", c.error_mm, c.error_deg,
             p.overlap_percent, p.error_mm, cover.covered_cells, cover.seen_through_cells,
             cover.percentOfFootprint(cover.unseen_cells),
             100.0 * cover.silhouette_unseen_cells / std::max(1, cover.silhouette_cells),
-            cycle.matching.clusters[p.cluster].joined_fragments ? " joined" : "", c.false_reason);
+            cm.joined_fragments ? " joined" : "",
+            cm.reviewed >= 0 ? fmt::format(" reviewed (crowding {}, dark contact {})",
+                                           cm.crowding_cells, cm.dark_contact_cells)
+                             : "",
+            c.false_reason);
     }
 }
 

@@ -54,25 +54,44 @@ TEST_F(Eval, ThreeScenesGiveConsistentFiguresAndTheSameMetricsTwice) {
     EXPECT_EQ(a_metrics, b);
 }
 
-// matching.join_fragments end to end: on seeds 2-3 knobs and brackets split
-// at their own walls are matched whole. More parts found and picked than with
-// the option off, none of them false.
-TEST_F(Eval, JoiningFragmentsFindsSplitPartsWithoutFalsePicks) {
-    { std::ofstream(path("join.yaml")) << "matching:\n  join_fragments: true\n"; }
-    const std::string args =
-        "eval --scenes 2 --seed 2 --templates " + path("templates") + " --out " + path("out");
-    const auto off = runPickcell(args + " --json " + path("off.json"));
-    const auto on =
-        runPickcell(args + " --config " + path("join.yaml") + " --json " + path("on.json"));
+// The matcher overruling segmentation's occlusion judgment, end to end, each
+// on scenes where it matters, against a run with the option off: more parts
+// found and picked, none of them false.
+struct Overrule {
+    const char* option;  // matching.<option>: false turns it off
+    const char* metric;  // eval.json count of its effect
+    int seed, scenes;
+};
+
+void PrintTo(const Overrule& o, std::ostream* os) { *os << o.option; }
+
+class EvalOverrule : public Eval, public ::testing::WithParamInterface<Overrule> {};
+
+TEST_P(EvalOverrule, FindsAndPicksMorePartsWithoutFalsePicks) {
+    const Overrule o = GetParam();
+    { std::ofstream(path("off.yaml")) << "matching:\n  " << o.option << ": false\n"; }
+    const std::string args = "eval --scenes " + std::to_string(o.scenes) + " --seed " +
+                             std::to_string(o.seed) + " --templates " + path("templates") +
+                             " --out " + path("out");
+    const auto off =
+        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
+    const auto on = runPickcell(args + " --json " + path("on.json"));
     const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
-    EXPECT_EQ(a["joined_fragments"].get<int>(), 0) << off.output;
-    EXPECT_GT(b["joined_fragments"].get<int>(), 0) << on.output;
+    EXPECT_EQ(a[o.metric].get<int>(), 0) << off.output;
+    EXPECT_GT(b[o.metric].get<int>(), 0) << on.output;
     EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
     EXPECT_EQ(on.exit_code, 0) << on.output;
     EXPECT_GT(b["pickable_found"].get<int>(), a["pickable_found"].get<int>());
     EXPECT_GT(b["picks"].get<int>(), a["picks"].get<int>());
     EXPECT_GT(b["identified"].get<int>(), a["identified"].get<int>());
 }
+
+// Seed 73: a part split at its own step is matched whole and picked; seed
+// 10: a part judged occluded beside a taller one is found in the clear.
+INSTANTIATE_TEST_SUITE_P(Options, EvalOverrule,
+                         ::testing::Values(Overrule{"join_fragments", "joined_fragments", 73, 1},
+                                           Overrule{"review_occluded", "reviewed_clusters", 9, 2}),
+                         [](const auto& info) { return std::string(info.param.option); });
 
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));

@@ -225,5 +225,103 @@ TEST(CoverCheck, EqualErrorsAreDecidedByTheOverlap) {
     EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "patch");
 }
 
+// Crowding: a surface higher than the part's outline close to it (a neighbour
+// over or pressed against a flank), as opposed to one that lies clear of it
+// or lower.
+TEST(CoverCheck, CrowdingCountsHigherSurfacesCloseToTheOutline) {
+    const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+    auto crowding = [&](const SquareScene& s, int clearance) {
+        const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+        return crowdingCells(s.map, view, s.template_points, I, clearance, 0.5);
+    };
+    SquareScene taller_near;  // 2 cells of gap, 20 rows x 4 columns at 9 mm
+    taller_near.lay(20, 40, 42, 46, 9.0f);
+    EXPECT_EQ(crowding(taller_near, 3), 20);  // col 42 only is within 3 cells of col 39
+    EXPECT_EQ(crowding(taller_near, 5), 60);  // cols 42-44
+    EXPECT_EQ(crowding(taller_near, 2), 0);
+    SquareScene lower_touching;  // against the part, but below its top
+    lower_touching.lay(20, 40, 40, 46, 4.0f);
+    EXPECT_EQ(crowding(lower_touching, 3), 0);
+    SquareScene over;  // over a corner: the cover itself is crowding
+    over.lay(30, 45, 35, 50, 9.0f);
+    const CellIndices seen = visiblePart(over, 30, 45, 35, 50);
+    const ClusterView view = makeClusterView(over.map, seen, MatchingParams{});
+    EXPECT_GE(crowdingCells(over.map, view, over.template_points, I, 0, 0.5), 50);
+}
+
+// review_occluded: a cluster segmentation left unselected is matched too and
+// becomes a pick (appended, marked reviewed) only if it is in the clear.
+TEST(CoverCheck, AReviewedClusterIsPickedOnlyInTheClear) {
+    const Template square = flatTemplate("square", 1, 20);
+    MatchingParams params = smallSceneParams();
+    params.review_occluded = true;
+    auto review = [&](const SquareScene& s) {
+        UnselectedClusters unselected;
+        unselected.cells = {s.part};
+        return matchClusters(s.map, {}, {square}, params, unselected);
+    };
+    SquareScene clear;  // a taller neighbour 6 cells away (the shadow between)
+    clear.lay(20, 40, 46, 56, 15.0f);
+    const MatchResult m = review(clear);
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_EQ(m.clusters.size(), 1u);
+    EXPECT_EQ(m.clusters[0].reviewed, 0);
+    EXPECT_EQ(m.clusters[0].crowding_cells, 0);
+    ASSERT_EQ(m.picks.size(), 1u);
+    EXPECT_EQ(m.picks[0].cluster, 0);
+    EXPECT_EQ(m.picks[0].part, "square");
+
+    SquareScene against;  // the same neighbour 1 cell away: it may lean on the part
+    against.lay(20, 40, 41, 56, 15.0f);
+    EXPECT_TRUE(review(against).picks.empty());
+    EXPECT_TRUE(review(against).clusters.empty());
+
+    SquareScene shadowed;  // 25 % of the part unseen
+    for (int r = 20; r < 40; ++r) {
+        for (int c = 35; c < 40; ++c) shadowed.map.at(r, c) = Point3f{};
+    }
+    shadowed.part = visiblePart(shadowed, 20, 40, 35, 40);
+    params.max_unseen_percent = 30.0;  // a selected cluster would be picked...
+    EXPECT_EQ(matchClusters(shadowed.map, {shadowed.part}, {square}, params).picks.size(), 1u);
+    EXPECT_TRUE(review(shadowed).picks.empty());  // ...a reviewed one needs more in view
+    params.clear_max_unseen_percent = 30.0;
+    EXPECT_EQ(review(shadowed).picks.size(), 1u);
+
+    params.review_occluded = false;  // off: unselected clusters are never picked
+    EXPECT_TRUE(review(clear).picks.empty());
+}
+
+// Dark contact: unseen cells of the part whose dark region reaches a surface
+// higher than the part (an overhang hidden in a shadow) count; a dark region
+// bordered by the plate or lower surfaces only does not.
+TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
+    auto scene = [](float neighbour_z) {
+        SquareScene s;
+        for (int r = 0; r < 60; ++r) {
+            for (int c = 0; c < 60; ++c) {
+                if (!s.map.at(r, c).valid())
+                    s.map.at(r, c) = {float(c * kCell), float(r * kCell), 0};
+            }
+        }
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 37; c < 44; ++c) s.map.at(r, c) = Point3f{};  // shadow: part and gap
+        }
+        s.lay(20, 40, 44, 50, neighbour_z);
+        s.part = visiblePart(s, 20, 40, 37, 40);
+        return s;
+    };
+    const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+    auto dark = [&](const SquareScene& s, int reach) {
+        const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+        return darkContactCells(s.map, view, s.template_points, I, reach, 0.5);
+    };
+    EXPECT_EQ(dark(scene(9.0f), 20), 60);  // the footprint's dark cells: 20 rows x 3 cols
+    EXPECT_EQ(dark(scene(3.0f), 20), 0);   // the neighbour is lower than the part
+    EXPECT_EQ(dark(scene(9.0f), 2), 60);   // the shadow leaves the window: unknown
+    SquareScene lit = scene(9.0f);         // the gap seen: the shadow ends at the plate
+    lit.lay(20, 40, 40, 44, 0.0f);
+    EXPECT_EQ(dark(lit, 20), 0);
+}
+
 }  // namespace
 }  // namespace pickcell
