@@ -206,8 +206,25 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
     IcpSummary best;
     best.score = -1.0;
     const std::vector<CentredPose> hyps = coarseHypotheses(t, cluster, params);
+    std::vector<Correspondence> corr;
     for (const CentredPose& h : hyps) {
         IcpSummary s = alignIcp(t.coarse_icp, cluster, h, coarse_opt);
+        // A short ICP can wreck a hypothesis: on a flat top nothing but the
+        // few points off the footprint holds x, y and yaw, and a near
+        // Gauss-Newton step along that weak direction can jump centimetres (a
+        // flat square 2 cells narrower than its template: score 0.90 -> 0.31,
+        // or no inliers at all). If it lost more than half the score the
+        // hypotheses are ranked with (or every inlier), the start is the
+        // better coarse pose; the fine ICP, whose outline residual holds x, y
+        // and yaw, goes on from it. Smaller losses are common on flat parts
+        // and harmless: keeping the start there too changed 159 of 455 poses
+        // in `eval --scenes 100`, none for the better on balance.
+        IcpSummary start;
+        start.pose = h;
+        start.gate_mm = coarse_opt.gate_start_mm / 2;  // the fine ICP starts at the coarse gate
+        start.inliers = associate(t.coarse_icp, cluster, h, coarse_opt.gate_end_mm,
+                                  coarse_opt.gate_end_mm / 2, corr, &start.score);
+        if (start.inliers > 0 && (s.inliers == 0 || s.score < 0.5 * start.score)) s = start;
         if (s.inliers > 0 && s.score > best.score) best = s;
     }
     out.hypotheses = static_cast<int>(hyps.size());

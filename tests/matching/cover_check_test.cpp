@@ -323,5 +323,29 @@ TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
     EXPECT_EQ(dark(lit, 20), 0);
 }
 
+// A flat top holds x, y and yaw only through the few template points off the
+// cluster's footprint; a short coarse ICP could jump centimetres along that
+// weak direction (this square, 2 columns shadowed: OF 19 % after the coarse
+// stage, no match). The coarse stage keeps a hypothesis' start when its ICP
+// made it worse.
+TEST(CoverCheck, AFlatPartWithAShadowedEdgeIsStillAligned) {
+    for (const int cut : {20, 38}) {  // 2 columns unseen on either side
+        SquareScene s;
+        for (int r = 20; r < 40; ++r) {
+            for (int c = cut; c < cut + 2; ++c) s.map.at(r, c) = Point3f{};
+        }
+        const CellIndices seen = visiblePart(s, 20, 40, cut, cut + 2);
+        const MatchResult m =
+            matchClusters(s.map, {seen}, {flatTemplate("square", 1, 20)}, smallSceneParams());
+        ASSERT_TRUE(m.clusters[0].assigned) << cut << ": " << m.clusters[0].reason;
+        const Eigen::Vector3d t = m.clusters[0].pick.T_world_part.translation();
+        EXPECT_NEAR(t.y(), 10.0, 0.1) << cut;  // the template's origin at row 20
+        // Along x the seen cells fix the far edge only: the template may lie
+        // over the unseen columns by up to 2 columns (1 mm) at OF 90 %.
+        EXPECT_NEAR(t.x(), cut == 20 ? 10.5 : 9.5, 0.6) << cut;
+        EXPECT_GE(m.clusters[0].pick.overlap_percent, 89.9) << cut;
+    }
+}
+
 }  // namespace
 }  // namespace pickcell
