@@ -72,6 +72,8 @@ filter:
   mu: peak
   # points without n neighbours within this distance are isolated and removed ([0.001, 1000] mm)
   max_search_mm: 5
+  # worker threads, 0 = all cores ([0, 256])
+  threads: 0
 
 clustering:
   # d_ThE: points closer than this join one cluster ([0.001, 1000] mm)

@@ -40,6 +40,7 @@ struct FilterParams {
     int histogram_bins = 1024;   // bins of the d_mean histogram
     std::string mu = "peak";     // peak: mode of the histogram; min: lowest d_mean (paper)
     double max_search_mm = 5.0;  // a point with fewer than n neighbours this close is isolated
+    int threads = 0;             // worker threads, 0 = all cores (same result for any number)
 
     template <class V>
     void visit(V& v) {
@@ -53,6 +54,7 @@ struct FilterParams {
         v.number("max_search_mm", max_search_mm,
                  "points without n neighbours within this distance are isolated and removed", 0.001,
                  1000.0, "mm");
+        v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
     }
 };
 

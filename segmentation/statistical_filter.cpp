@@ -1,5 +1,8 @@
 #include "segmentation/statistical_filter.h"
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -57,7 +60,7 @@ void kNearestSum(float* d, std::size_t m, std::size_t k, double* sum, float* kth
 }  // namespace
 
 NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
-                                          int neighbours, double max_search_mm) {
+                                          int neighbours, double max_search_mm, int threads) {
     NeighbourDistances out;
     const int rows = map.rows(), cols = map.cols();
     const std::size_t k = static_cast<std::size_t>(neighbours);
@@ -106,54 +109,69 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     // provably enough. With fewer points the binding axis doubles. Each cell starts
     // with the window its predecessor's t needed (neighbours agree).
     const std::size_t k1 = k + 1;
-    std::vector<float> near(256);  // reused: no allocation per cell
-    int wr = 1, wc = 1;
-    float pivot2 = kInf;
-    for (std::size_t n = 0; n < cells.size(); ++n) {
-        const CellIndex self = cells[n];
-        const int r = map.rowOf(self), c = map.colOf(self);
-        const Point3f q = map[self];
-        float result = kInf;
-        for (;;) {
-            const float bx = bounds.x.outside(c, q.x, wc), by = bounds.y.outside(r, q.y, wr);
-            const float bound = std::min(bx, by), reach2 = std::min(sq(bound), limit2);
-            const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
-            const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
-            const float p2 = std::min(pivot2, reach2);
-            out.candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-            const std::size_t m = packWindow(map, member, q, r0, r1, c0, c1, p2, &near);
-            if (m >= k1) {
-                double sum = 0.0;
-                float t2 = 0.0f;
-                kNearestSum(near.data(), m, k1, &sum, &t2);
-                result = static_cast<float>(sum / k);
-                wc = radiusX(c, q.x, t2, wc);
-                wr = radiusY(r, q.y, t2, wr);
-                pivot2 = 1.15f * t2;
-                break;
+    // The cells in fixed chunks, each starting from the smallest window, so
+    // the result does not depend on how many threads share the chunks.
+    constexpr std::size_t kChunk = 4096;
+    const std::size_t chunks = (cells.size() + kChunk - 1) / kChunk;
+    std::vector<long long> chunk_candidates(chunks, 0);
+    auto runChunk = [&](std::size_t chunk) {
+        std::vector<float> near(256);  // reused: no allocation per cell
+        int wr = 1, wc = 1;
+        float pivot2 = kInf;
+        long long candidates = 0;
+        const std::size_t end = std::min(cells.size(), (chunk + 1) * kChunk);
+        for (std::size_t n = chunk * kChunk; n < end; ++n) {
+            const CellIndex self = cells[n];
+            const int r = map.rowOf(self), c = map.colOf(self);
+            const Point3f q = map[self];
+            float result = kInf;
+            for (;;) {
+                const float bx = bounds.x.outside(c, q.x, wc), by = bounds.y.outside(r, q.y, wr);
+                const float bound = std::min(bx, by), reach2 = std::min(sq(bound), limit2);
+                const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
+                const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
+                const float p2 = std::min(pivot2, reach2);
+                candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
+                const std::size_t m = packWindow(map, member, q, r0, r1, c0, c1, p2, &near);
+                if (m >= k1) {
+                    double sum = 0.0;
+                    float t2 = 0.0f;
+                    kNearestSum(near.data(), m, k1, &sum, &t2);
+                    result = static_cast<float>(sum / k);
+                    wc = radiusX(c, q.x, t2, wc);
+                    wr = radiusY(r, q.y, t2, wr);
+                    pivot2 = 1.15f * t2;
+                    break;
+                }
+                pivot2 = kInf;
+                if (p2 < reach2 &&
+                    packWindow(map, member, q, r0, r1, c0, c1, reach2, &near) >= k1) {
+                    continue;  // the pivot was too tight: this window suffices
+                }
+                const std::size_t m_all = packWindow(map, member, q, r0, r1, c0, c1, limit2, &near);
+                if (m_all >= k1) {
+                    std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
+                    wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
+                    wr = std::max(wr, radiusY(r, q.y, near[k1 - 1], wr));
+                    continue;
+                }
+                // Every cell within `limit` is inside the window: fewer than k exist.
+                if (bound > limit) break;
+                if (bx <= by) {
+                    wc = std::min(2 * wc, cols);
+                } else {
+                    wr = std::min(2 * wr, rows);
+                }
             }
-            pivot2 = kInf;
-            if (p2 < reach2 && packWindow(map, member, q, r0, r1, c0, c1, reach2, &near) >= k1) {
-                continue;  // the pivot was too tight: this window suffices
-            }
-            const std::size_t m_all = packWindow(map, member, q, r0, r1, c0, c1, limit2, &near);
-            if (m_all >= k1) {
-                std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
-                wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
-                wr = std::max(wr, radiusY(r, q.y, near[k1 - 1], wr));
-                continue;
-            }
-            // Every cell within `limit` is inside the window: fewer than k exist.
-            if (bound > limit) break;
-            if (bx <= by) {
-                wc = std::min(2 * wc, cols);
-            } else {
-                wr = std::min(2 * wr, rows);
-            }
+            out.d_mean[n] = result;
         }
-        out.d_mean[n] = result;
-        if (std::isinf(result)) ++out.isolated;
-    }
+        chunk_candidates[chunk] = candidates;
+    };
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    arena.execute(
+        [&] { tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t i) { runChunk(i); }); });
+    for (long long n : chunk_candidates) out.candidates += n;
+    for (float d : out.d_mean) out.isolated += std::isinf(d) ? 1 : 0;
     out.ok = true;
     out.message =
         std::to_string(cells.size()) + " points, " + std::to_string(out.isolated) + " isolated";
@@ -217,7 +235,7 @@ FilterResult statisticalFilter(const RangeMap& map, const CellIndices& cells,
         return out;
     }
     const NeighbourDistances nd =
-        meanNeighbourDistances(map, cells, params.neighbours, params.max_search_mm);
+        meanNeighbourDistances(map, cells, params.neighbours, params.max_search_mm, params.threads);
     out.isolated = nd.isolated;
     if (!cells.empty() && nd.isolated == static_cast<int>(cells.size())) {
         // Only stray cells (an empty plate's noise): no distance statistics

@@ -26,9 +26,10 @@ struct NeighbourDistances {
 
 // Exact k-NN on the grid: candidates come from a window around the cell that is
 // widened until the k-th distance found is <= the lower bound for every cell
-// outside it (grid_bounds.h), or the bound exceeds max_search_mm.
+// outside it (grid_bounds.h), or the bound exceeds max_search_mm. On `threads`
+// workers (0 = all cores); the result does not depend on their number.
 NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
-                                          int neighbours, double max_search_mm);
+                                          int neighbours, double max_search_mm, int threads = 1);
 
 struct DistanceStats {
     bool ok = false;

@@ -238,6 +238,7 @@ int main(int argc, char** argv) {
     // templates from the part models), on one thread: Debian's PPF is not threaded.
     CellConfig config;
     config.matching.threads = 1;
+    config.filter.threads = 1;
     const SegmentationParams seg = segmentationParams(config);
     const sim::PartLibrary library = sim::PartLibrary::standard();
     const sim::SensorParams sensor;

@@ -51,6 +51,7 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonRe
     RangeMap empty;
     const RangeMap scan = bench::syntheticScene(spec, &empty);
     SegmentationParams params;
+    params.filter.threads = 1;  // one core, as the target and PCL's chain
     const PlateFit fit = fitPlate(empty, params.plate);
     if (!fit.ok) {
         std::printf("%s: plate fit failed: %s\n", name, fit.message.c_str());
@@ -162,6 +163,7 @@ void scaling(int runs, bench::JsonReport& report) {
         RangeMap empty;
         const RangeMap scan = bench::syntheticScene(spec, &empty);
         SegmentationParams params;
+        params.filter.threads = 1;
         const PlateFit fit = fitPlate(empty, params.plate);
         if (!fit.ok) continue;
         SegmentationResult res;

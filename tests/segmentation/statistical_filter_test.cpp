@@ -66,6 +66,33 @@ TEST_P(KnnTest, MatchesBruteForce) {
     EXPECT_LT(nd.candidates, static_cast<long long>(cells.size()) * (6 * k + 60));
 }
 
+// The cells run in fixed chunks of 4 096, so a map of several chunks gives
+// the same d_mean, bit for bit, on 1 and on 2 threads, and still the brute
+// force's.
+TEST(Knn, SameResultOnOneAndTwoThreads) {
+    test::RandomGridSpec spec;
+    spec.rows = 150, spec.cols = 200;  // about 25 000 cells: 6 chunks
+    spec.blobs = 40;
+    spec.seed = 7;
+    const RangeMap map = test::randomGrid(spec);
+    const CellIndices cells = validCells(map);
+    ASSERT_GT(cells.size(), 4u * 4096u);
+    const NeighbourDistances one = meanNeighbourDistances(map, cells, 20, 5.0, 1);
+    const NeighbourDistances two = meanNeighbourDistances(map, cells, 20, 5.0, 2);
+    ASSERT_TRUE(one.ok && two.ok);
+    EXPECT_EQ(one.d_mean, two.d_mean);
+    EXPECT_EQ(one.candidates, two.candidates);
+    EXPECT_EQ(one.isolated, two.isolated);
+    const std::vector<double> ref = bruteForceMeans(map, cells, 20, 5.0);
+    for (std::size_t i = 0; i < cells.size(); i += 97) {
+        if (std::isinf(ref[i])) {
+            EXPECT_TRUE(std::isinf(two.d_mean[i])) << "cell " << cells[i];
+        } else {
+            EXPECT_NEAR(two.d_mean[i], ref[i], 1e-4 * (1 + ref[i])) << "cell " << cells[i];
+        }
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     RandomGrids, KnnTest,
     ::testing::Values(std::make_tuple(1u, 20, false, 5.0), std::make_tuple(2u, 20, true, 5.0),
