@@ -134,6 +134,8 @@ matching:
   max_seen_through_percent: 2
   # a part the sensor saw nothing of in more of its aligned footprint may be covered: no pick ([0, 100] %)
   max_unseen_percent: 20
+  # which picks need no higher surface within clearance_cells of their outline: all, or only the joined and reviewed ones (overruled) (all | overruled)
+  crowding_check: all
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # match each cluster together with the clusters only it lies over, as one part if its template explains every piece, picked only in the clear (true | false)

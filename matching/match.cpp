@@ -178,24 +178,36 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
     return "";
 }
 
-// A match that overrules segmentation's occlusion judgment (a reviewed
-// cluster, or fragments joined to their cluster) is picked only if the part
-// is in the clear: no other surface higher than its outline close to it, and
-// little of it unseen. Empty if it is; sets m.crowding_cells.
-std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
-                        ClusterMatch& m, const MatchingParams& params) {
+// Why the aligned part may be covered although no cover test found a surface
+// over it: another surface higher than its outline close to it (a neighbour
+// over or pressed against a flank). Empty if none; sets m.crowding_cells.
+std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
+                          ClusterMatch& m, const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
     const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
                                      params.cover_margin_mm);
-    if (m.crowding_cells > 0)
-        return "may be covered: another surface is higher than its outline in " +
-               std::to_string(m.crowding_cells) + " cells close to it";
+    if (m.crowding_cells == 0) return "";
+    return "may be covered: another surface is higher than its outline in " +
+           std::to_string(m.crowding_cells) + " cells close to it";
+}
+
+// A match that overrules segmentation's occlusion judgment (a reviewed
+// cluster, or fragments joined to their cluster) is picked only if the part
+// is in the clear: not crowded, little of it unseen, and no shadow on it that
+// reaches a higher surface. Empty if it is; sets m.crowding_cells and
+// m.dark_contact_cells.
+std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
+                        ClusterMatch& m, const MatchingParams& params) {
+    const std::string crowded = crowdedReason(scene, view, p, m, params);
+    if (!crowded.empty()) return crowded;
+    const TemplateScore& s = m.scores[m.pick.template_index];
     const double silhouette_unseen =
         100.0 * s.cover.silhouette_unseen_cells / std::max(1, s.cover.silhouette_cells);
     if (std::max(s.cover.percentOfFootprint(s.cover.unseen_cells), silhouette_unseen) >
         params.clear_max_unseen_percent)
         return "may be covered: too much of it unseen to overrule segmentation's occlusion";
+    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.dark_contact_cells =
         darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
                          params.cover_margin_mm);
@@ -374,6 +386,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::string cover_reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
         if (cover_reason.empty() && m.joined_fragments)
             cover_reason = clearReason(scene, views[v], prepared[t], m, params);
+        else if (cover_reason.empty() && params.crowding_check == "all")
+            cover_reason = crowdedReason(scene, views[v], prepared[t], m, params);
         m.covered = !cover_reason.empty();
         if (m.covered) {
             m.reason = cover_reason;

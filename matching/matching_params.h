@@ -36,6 +36,14 @@ struct MatchingParams {
     // scenes: covered parts picked at 21-24 % unseen; right picks: 95 % of
     // them under 10 %, 3 of 442 above 20 %.
     double max_unseen_percent = 20.0;
+    // all: every pick also needs no other surface higher than its outline
+    // within clearance_cells of it (crowdingCells: a neighbour over or
+    // pressed against a flank, which the cover test, over the silhouette
+    // shrunk by one cell and 0.5 mm above it, misses when the overhang is a
+    // few cells or lower than the part's top). overruled: only the joined and
+    // reviewed matches below. `eval --scenes 100 --seed 1`: overruled 455
+    // picks, 12 false; all 413 picks, 5 false.
+    std::string crowding_check = "all";
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -149,6 +157,10 @@ struct MatchingParams {
             "a part the sensor saw nothing of in more of its aligned footprint may be covered: "
             "no pick",
             0.0, 100.0, "%");
+        v.choice("crowding_check", crowding_check,
+                 "which picks need no higher surface within clearance_cells of their outline: "
+                 "all, or only the joined and reviewed ones (overruled)",
+                 {"all", "overruled"});
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");

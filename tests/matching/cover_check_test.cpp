@@ -347,5 +347,23 @@ TEST(CoverCheck, AFlatPartWithAShadowedEdgeIsStillAligned) {
     }
 }
 
+// crowding_check all (default): a selected cluster with a taller neighbour
+// pressed against its flank is not picked either; overruled: only joined and
+// reviewed matches are held to it.
+TEST(CoverCheck, ACrowdedPartIsNotPicked) {
+    SquareScene s;
+    s.lay(20, 40, 41, 56, 15.0f);  // 1 cell beside the part, 10 mm taller
+    const Template square = flatTemplate("square", 1, 20);
+    MatchingParams params = smallSceneParams();
+    const MatchResult all = matchClusters(s.map, {s.part}, {square}, params);
+    ASSERT_TRUE(all.clusters[0].assigned) << all.clusters[0].reason;
+    EXPECT_TRUE(all.clusters[0].covered);
+    EXPECT_GT(all.clusters[0].crowding_cells, 0);
+    EXPECT_EQ(all.clusters[0].pick.covered_cells, 0);  // the cover test alone sees nothing
+    EXPECT_TRUE(all.picks.empty());
+    params.crowding_check = "overruled";
+    EXPECT_EQ(matchClusters(s.map, {s.part}, {square}, params).picks.size(), 1u);
+}
+
 }  // namespace
 }  // namespace pickcell
