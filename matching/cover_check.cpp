@@ -23,6 +23,36 @@ bool onSurface(const RangeMap& scene, int row, int col) {
     return near >= 3;
 }
 
+// True if the cell and its 4-neighbours are all in the footprint (so never
+// on the map's border).
+bool innerCell(const RangeMap& scene, const std::unordered_map<CellIndex, double>& cells,
+               CellIndex i) {
+    const int row = scene.rowOf(i), col = scene.colOf(i), cols = scene.cols();
+    if (row == 0 || col == 0 || row + 1 == scene.rows() || col + 1 == cols) return false;
+    return cells.count(i - 1) && cells.count(i + 1) && cells.count(i - cols) &&
+           cells.count(i + cols);
+}
+
+// Extent of a footprint's cells, widened by `margin` cells on every side
+// (clipped to the map only if clip).
+struct CellRect {
+    int r0, r1, c0, c1;
+};
+CellRect extent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& cells,
+                int margin, bool clip) {
+    CellRect b{scene.rows(), -1, scene.cols(), -1};
+    for (const auto& [i, h] : cells) {
+        b.r0 = std::min(b.r0, scene.rowOf(i)), b.r1 = std::max(b.r1, scene.rowOf(i));
+        b.c0 = std::min(b.c0, scene.colOf(i)), b.c1 = std::max(b.c1, scene.colOf(i));
+    }
+    b.r0 -= margin, b.r1 += margin, b.c0 -= margin, b.c1 += margin;
+    if (clip) {
+        b.r0 = std::max(0, b.r0), b.c0 = std::max(0, b.c0);
+        b.r1 = std::min(scene.rows() - 1, b.r1), b.c1 = std::min(scene.cols() - 1, b.c1);
+    }
+    return b;
+}
+
 }  // namespace
 
 std::unordered_map<CellIndex, double> templateTop(
@@ -98,13 +128,8 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     if (silhouette.empty()) return out;
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, silhouette, T_world_part);
-    const int cols = scene.cols();
     for (const auto& [i, h] : outline) {
-        const int row = scene.rowOf(i), col = scene.colOf(i);
-        if (row == 0 || col == 0 || row + 1 == scene.rows() || col + 1 == cols) continue;
-        const bool inner = outline.count(i - 1) && outline.count(i + 1) &&
-                           outline.count(i - cols) && outline.count(i + cols);
-        if (!inner) continue;
+        if (!innerCell(scene, outline, i)) continue;
         ++out.silhouette_cells;
         if (!scene[i].valid()) ++out.silhouette_unseen_cells;
         if (coveredAt(i, h)) ++out.covered_cells;
@@ -121,14 +146,9 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
     if (outline.empty()) return 0;
     // Dense window around the outline, clearance_cells wider on every side.
     const int k = clearance_cells;
-    int r0 = scene.rows(), r1 = -1, c0 = scene.cols(), c1 = -1;
-    for (const auto& [i, h] : outline) {
-        r0 = std::min(r0, scene.rowOf(i)), r1 = std::max(r1, scene.rowOf(i));
-        c0 = std::min(c0, scene.colOf(i)), c1 = std::max(c1, scene.colOf(i));
-    }
-    r0 = std::max(0, r0 - k), c0 = std::max(0, c0 - k);
-    r1 = std::min(scene.rows() - 1, r1 + k), c1 = std::min(scene.cols() - 1, c1 + k);
-    const int rows = r1 - r0 + 1, cols = c1 - c0 + 1;
+    const CellRect window = extent(scene, outline, k, true);
+    const int r0 = window.r0, c0 = window.c0;
+    const int rows = window.r1 - r0 + 1, cols = window.c1 - c0 + 1;
     constexpr double kNone = std::numeric_limits<double>::infinity();
     std::vector<double> lowest(static_cast<std::size_t>(rows) * cols, kNone), pass(lowest.size());
     for (const auto& [i, h] : outline)
@@ -167,13 +187,10 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     const int cols = scene.cols();
-    int r0 = scene.rows(), r1 = -1, c0 = cols, c1 = -1;
-    for (const auto& [i, h] : outline) {
-        r0 = std::min(r0, scene.rowOf(i)), r1 = std::max(r1, scene.rowOf(i));
-        c0 = std::min(c0, scene.colOf(i)), c1 = std::max(c1, scene.colOf(i));
-    }
-    r0 -= reach_cells, r1 += reach_cells, c0 -= reach_cells, c1 += reach_cells;
-    auto inWindow = [&](int r, int c) { return r >= r0 && r <= r1 && c >= c0 && c <= c1; };
+    const CellRect window = extent(scene, outline, reach_cells, false);
+    auto inWindow = [&](int r, int c) {
+        return r >= window.r0 && r <= window.r1 && c >= window.c0 && c <= window.c1;
+    };
     // Flood each dark region from the part's unseen inner cells; the region's
     // reference height is the lowest top of the part where it enters it.
     std::unordered_map<CellIndex, int> region;  // dark cell -> region
@@ -181,13 +198,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
     std::vector<CellIndex> stack;
     int dark_contact = 0;
     for (const auto& [seed, seed_h] : outline) {
-        const int sr = scene.rowOf(seed), sc = scene.colOf(seed);
-        if (scene[seed].valid() || region.count(seed) || sr == 0 || sc == 0 ||
-            sr + 1 == scene.rows() || sc + 1 == cols)
-            continue;
-        const bool inner = outline.count(seed - 1) && outline.count(seed + 1) &&
-                           outline.count(seed - cols) && outline.count(seed + cols);
-        if (!inner) continue;
+        if (scene[seed].valid() || region.count(seed) || !innerCell(scene, outline, seed)) continue;
         const int id = static_cast<int>(region_cells.size());
         region_cells.push_back(0);
         double h_ref = seed_h;
