@@ -396,7 +396,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         }
     };
     // A reviewed cluster is picked only if its winner passes every test
-    // above and nothing of its silhouette is crowded or unseen.
+    // above and is in the clear (clearReason).
     std::vector<ClusterMatch> reviewed(nr);
     auto review = [&](int h) {
         const int v = nc + nu + h;

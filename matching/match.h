@@ -64,8 +64,11 @@ struct ClusterMatch {
     // reviewed and found in the clear (MatchingParams::review_occluded), -1
     // for the clusters matchClusters was given.
     int reviewed = -1;
-    int crowding_cells = 0;      // reviewed or joined matches: crowdingCells of the winner
-    int dark_contact_cells = 0;  // ... and its darkContactCells (if not crowded)
+    // crowdingCells of the winner, where checked (MatchingParams::crowding_check,
+    // and every joined or reviewed match); darkContactCells of a joined or
+    // reviewed winner that is neither crowded nor too unseen.
+    int crowding_cells = 0;
+    int dark_contact_cells = 0;
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
     Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge
@@ -107,7 +110,8 @@ struct UnselectedClusters {
 //
 // With params.review_occluded every unselected cluster is matched as well; one
 // whose winner passes every test of a selected cluster and is in the clear
-// (crowdingCells none, at most clear_max_unseen_percent unseen) is appended to
+// (crowdingCells none, at most clear_max_unseen_percent unseen,
+// darkContactCells none) is appended to
 // the result as a cluster of its own, unless a selected cluster's match took
 // it as a fragment or as a hidden piece.
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
