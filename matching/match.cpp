@@ -337,6 +337,32 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // pool; then, in cluster order, one pick per part.
     out.clusters.resize(nc);
     std::vector<int> chosen_view(nc);
+    // The gates of an identified match m of view v (its winner's top surface
+    // `top`): a hidden piece other than own_pieces, cover and edge, and the
+    // clear rule if m overrules segmentation, else the crowding check if
+    // crowding_check is all.
+    auto judge = [&](ClusterMatch& m, int v, int cluster,
+                     const std::unordered_map<CellIndex, double>& top, double up,
+                     const std::vector<int>& own_pieces, bool overrules) {
+        const int t = m.pick.template_index;
+        m.hidden_piece =
+            hiddenPiece(scene, top, up, unselected, unselected_box, own_pieces, params);
+        m.pick = makePick(cluster, t, templates[t], m.scores[t], views[v]);
+        m.pick.covered_cells = m.scores[t].cover.covered_cells;
+        m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
+        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
+        std::string reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
+        if (reason.empty() && overrules)
+            reason = clearReason(scene, views[v], prepared[t], m, params);
+        else if (reason.empty() && params.crowding_check == "all")
+            reason = crowdedReason(scene, views[v], prepared[t], m, params);
+        m.covered = !reason.empty();
+        if (m.covered) {
+            m.reason = reason;
+        } else if (m.at_edge) {
+            m.reason = "at the edge of the scan: the part may be cut";
+        }
+    };
     auto decide = [&](int c) {
         ClusterMatch& m = out.clusters[c];
         int v = c;
@@ -375,25 +401,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             if (m.assigned) top = topOf(m, c);
         }
         chosen_view[c] = v;
-        if (!m.assigned) return;
-        const int t = m.pick.template_index;
-        m.hidden_piece =
-            hiddenPiece(scene, top, up, unselected, unselected_box, fragments_of[c], params);
-        m.pick = makePick(c, t, templates[t], m.scores[t], views[v]);
-        m.pick.covered_cells = m.scores[t].cover.covered_cells;
-        m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
-        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
-        std::string cover_reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
-        if (cover_reason.empty() && m.joined_fragments)
-            cover_reason = clearReason(scene, views[v], prepared[t], m, params);
-        else if (cover_reason.empty() && params.crowding_check == "all")
-            cover_reason = crowdedReason(scene, views[v], prepared[t], m, params);
-        m.covered = !cover_reason.empty();
-        if (m.covered) {
-            m.reason = cover_reason;
-        } else if (m.at_edge) {
-            m.reason = "at the edge of the scan: the part may be cut";
-        }
+        if (m.assigned) judge(m, v, c, top, up, fragments_of[c], m.joined_fragments);
     };
     // A reviewed cluster is picked only if its winner passes every test
     // above and is in the clear (clearReason).
@@ -412,25 +420,11 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.reviewed = h;
         if (!m.assigned) return;
         const int t = m.pick.template_index;
-        const TemplateScore& s = m.scores[t];
-        const std::unordered_map<CellIndex, double> top =
-            templateTop(scene, views[v].projection, prepared[t].points, s.T_world_part);
-        m.hidden_piece = hiddenPiece(scene, top, views[v].projection.towardSensor(), unselected,
-                                     unselected_box, {h}, params);
-        m.pick = makePick(-1, t, templates[t], s, views[v]);
-        m.pick.covered_cells = s.cover.covered_cells;
-        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
-        std::string reason = coverReason(s.cover, m.hidden_piece, params);
-        if (reason.empty()) reason = clearReason(scene, views[v], prepared[t], m, params);
-        m.covered = !reason.empty();
-        if (m.covered) {
-            m.reason = reason;
-        } else if (m.at_edge) {
-            m.reason = "at the edge of the scan: the part may be cut";
-        } else {
+        judge(m, v, -1,
+              templateTop(scene, views[v].projection, prepared[t].points, m.scores[t].T_world_part),
+              views[v].projection.towardSensor(), {h}, true);
+        if (!m.covered && !m.at_edge)
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
-            m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
-        }
     };
     arena.execute([&] {
         tbb::parallel_for(0, nc, decide);

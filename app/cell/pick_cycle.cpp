@@ -111,13 +111,15 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
     const std::vector<SegmentedCluster>& clusters = out.segmentation.clusters;
     std::vector<CellIndices> selected;
     UnselectedClusters unselected;
-    std::vector<int> unselected_index(clusters.size(), -1);
+    std::vector<int> unselected_index(clusters.size(), -1);  // cluster -> unselected
+    std::vector<int> unselected_cluster;                     // unselected -> cluster
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         if (clusters[k].selected) {
             selected.push_back(clusters[k].cells);
             out.selected.push_back(static_cast<int>(k));
         } else {
             unselected_index[k] = static_cast<int>(unselected.cells.size());
+            unselected_cluster.push_back(static_cast<int>(k));
             unselected.cells.push_back(clusters[k].cells);
         }
     }
@@ -138,10 +140,6 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
     }
     joinMatchedFragments(map, out);
     // Reviewed clusters the matcher found in the clear join the selection.
-    std::vector<int> unselected_cluster(unselected.cells.size());
-    for (std::size_t k = 0; k < clusters.size(); ++k) {
-        if (unselected_index[k] >= 0) unselected_cluster[unselected_index[k]] = static_cast<int>(k);
-    }
     for (std::size_t m = selected.size(); m < out.matching.clusters.size(); ++m) {
         const int k = unselected_cluster[out.matching.clusters[m].reviewed];
         SegmentedCluster& c = out.segmentation.clusters[static_cast<std::size_t>(k)];
