@@ -74,6 +74,21 @@ GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member) {
             AxisBound(std::move(row_lo), std::move(row_hi))};
 }
 
+GridBounds gridBounds(const RangeMap& map, const CellIndices& cells) {
+    std::vector<float> col_lo(map.cols(), kInf), col_hi(map.cols(), -kInf);
+    std::vector<float> row_lo(map.rows(), kInf), row_hi(map.rows(), -kInf);
+    for (CellIndex i : cells) {
+        const Point3f& p = map[i];
+        const int r = map.rowOf(i), c = map.colOf(i);
+        col_lo[c] = std::min(col_lo[c], p.x);
+        col_hi[c] = std::max(col_hi[c], p.x);
+        row_lo[r] = std::min(row_lo[r], p.y);
+        row_hi[r] = std::max(row_hi[r], p.y);
+    }
+    return {AxisBound(std::move(col_lo), std::move(col_hi)),
+            AxisBound(std::move(row_lo), std::move(row_hi))};
+}
+
 void cellMask(const RangeMap& map, const CellIndices& cells, std::vector<uint8_t>* mask) {
     mask->assign(map.size(), 0);
     for (CellIndex i : cells) (*mask)[i] = 1;

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "segmentation/grid_bounds.h"
+#include "segmentation/lanes.h"
 
 namespace pickcell {
 namespace {
@@ -16,66 +17,131 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float sq(float v) { return v * v; }
 
-// Squared distances from q to the member cells of rows [r0, r1] x cols [c0, c1]
-// (the query included, at 0) that are <= t2, row-major, to the front of *packed;
-// returns their number. *packed only grows, so no call pays for initialising more
-// than it writes. Writes are unconditional and the count a sum of comparisons, so
-// the loop has no data-dependent branch. The map is read in place (a copy in
-// structure-of-arrays form cost more in memory traffic than it saved on a
-// 2560 x 2000 map).
-std::size_t packWindow(const RangeMap& map, const std::vector<uint8_t>& member, const Point3f& q,
-                       int r0, int r1, int c0, int c1, float t2, std::vector<float>* packed) {
-    const int cols = map.cols(), width = c1 - c0 + 1;
-    const std::size_t n = static_cast<std::size_t>(r1 - r0 + 1) * width;
-    if (packed->size() < n) packed->resize(n);
-    float* out = packed->data();
-    std::size_t m = 0;
-    for (int r = r0; r <= r1; ++r) {
-        const std::size_t at = static_cast<std::size_t>(r) * cols + c0;
-        const Point3f* p = &map.cells()[at];
-        const uint8_t* in = &member[at];
-        for (int c = 0; c < width; ++c) {
-            const float dx = p[c].x - q.x, dy = p[c].y - q.y, dz = p[c].z - q.z;
-            const float d2 = in[c] ? dx * dx + dy * dy + dz * dz : kInf;
-            out[m] = d2;
-            m += d2 <= t2;
+using lanes::Lanes;
+
+// The set's cells as three coordinate planes (structure of arrays) over the
+// map, z NaN for every other cell: a window row is then contiguous floats per
+// axis, and a cell outside the set gets a NaN distance, which no comparison
+// accepts (its x and y are left as they are). Padded by one lane vector, so a
+// row's last lanes may read past the map's end.
+struct Planes {
+    std::vector<float> x, y, z;
+};
+
+void fillPlanes(const RangeMap& map, const CellIndices& cells, Planes* planes) {
+    const std::size_t n = map.size() + lanes::kWidth;
+    planes->x.resize(n);
+    planes->y.resize(n);
+    planes->z.assign(n, std::numeric_limits<float>::quiet_NaN());
+    for (CellIndex i : cells) {
+        const Point3f& p = map[i];
+        planes->x[i] = p.x;
+        planes->y[i] = p.y;
+        planes->z[i] = p.z;
+    }
+}
+
+// Squared distances from q to the cells of rows [r0, r1] x cols [c0, c1], the
+// query included (at 0), row-major and dense in *out, NaN-padded to whole lane
+// vectors; returns their number. Each row is computed in whole vectors and
+// stored at its dense offset: the lanes past the row's end are overwritten by
+// the next row (or the padding), so no lane needs a mask.
+std::size_t windowDistances(const Planes& planes, int cols, const Point3f& q, int r0, int r1,
+                            int c0, int c1, std::vector<float>* out) {
+    constexpr int kW = lanes::kWidth;
+    const int width = c1 - c0 + 1, blocks = (width + kW - 1) / kW;
+    const std::size_t cells = static_cast<std::size_t>(r1 - r0 + 1) * width;
+    const std::size_t n = (cells + kW - 1) / kW;
+    if (out->size() < cells + 2 * kW) out->resize(cells + 2 * kW);
+    const Lanes qx = lanes::splat(q.x), qy = lanes::splat(q.y), qz = lanes::splat(q.z);
+    float* d = out->data();
+    for (int r = r0; r <= r1; ++r, d += width) {
+        const std::size_t row = static_cast<std::size_t>(r) * cols + c0;
+        for (int b = 0; b < blocks; ++b) {
+            const std::size_t at = row + static_cast<std::size_t>(b) * kW;
+            const Lanes dx = lanes::load(&planes.x[at]) - qx, dy = lanes::load(&planes.y[at]) - qy,
+                        dz = lanes::load(&planes.z[at]) - qz;
+            lanes::store(d + b * kW, dx * dx + dy * dy + dz * dz);
         }
     }
-    return m;
+    std::fill(out->begin() + cells, out->begin() + n * kW,
+              std::numeric_limits<float>::quiet_NaN());
+    return n;
 }
 
-// Sum of the square roots of the k smallest of d[0, m) (m >= k) and d[k - 1]: the
-// k-th smallest after the selection, but with exactly k entries the last one, not
-// necessarily the largest. It only seeds the next cell's window and pivot, which
-// are proved again there, never a result; kept as is so the windows, the packed
-// order and hence the sums stay bit-identical with the earlier gather.
-void kNearestSum(float* d, std::size_t m, std::size_t k, double* sum, float* kth) {
-    if (m > k) std::nth_element(d, d + (k - 1), d + m);
-    double s = 0.0;
-    for (std::size_t i = 0; i < k; ++i) s += std::sqrt(d[i]);
-    *sum = s;
-    *kth = d[k - 1];
-}
+// The k nearest-neighbour search of one chunk of cells, keeping between cells
+// the window radii and the (k+1)-th squared distance of the last one.
+//
+// The query is its own nearest point (distance 0), so the k nearest others are
+// the k + 1 nearest of the window minus one zero: same sum, no special case.
+//
+// Proof of a window: if >= k + 1 of its points lie within `reach` = min(outside
+// bound, limit), they include the k + 1 nearest of the whole set (every point
+// outside is >= bound away), and they are the k + 1 smallest of the window.
+//
+// A window without k + 1 points within reach but with k + 1 within limit has a
+// (k+1)-th distance t >= the true one, so the window whose bounds reach t is
+// provably enough. With fewer points the binding axis doubles. Each cell starts
+// with the window its predecessor's t needed (neighbours agree).
+class WindowSearch {
+  public:
+    WindowSearch(const RangeMap& map, const Planes& planes, const GridBounds& bounds,
+                 std::size_t k, float limit)
+        : map_(map), planes_(planes), bounds_(bounds), k1_(k + 1), limit_(limit) {}
 
-}  // namespace
+    // d_mean of the cell, +inf if fewer than k other cells lie within the limit.
+    float meanDistance(CellIndex self) {
+        const int rows = map_.rows(), cols = map_.cols();
+        const int r = map_.rowOf(self), c = map_.colOf(self);
+        const Point3f q = map_[self];
+        const float limit2 = limit_ * limit_;
+        for (;;) {
+            const float bx = bounds_.x.outside(c, q.x, wc_), by = bounds_.y.outside(r, q.y, wr_);
+            const float bound = std::min(bx, by), reach2 = std::min(sq(bound), limit2);
+            const int r0 = std::max(0, r - wr_), r1 = std::min(rows - 1, r + wr_);
+            const int c0 = std::max(0, c - wc_), c1 = std::min(cols - 1, c + wc_);
+            candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
+            const std::size_t n = windowDistances(planes_, cols, q, r0, r1, c0, c1, &d_);
+            const float* d = d_.data();
+            if (scratch_.size() < n * lanes::kWidth) scratch_.resize(n * lanes::kWidth);
+            const lanes::Survey around = lanes::survey(d, n, reach2, std::min(split2_, reach2));
+            if (around.within_reach >= k1_) {
+                const lanes::Kth t = lanes::kthSmallest(d, n, k1_, around, kSteps, scratch_.data());
+                // The k + 1 smallest: those below t and t as often as needed.
+                const double sum = lanes::rootSumBelow(d, n, t.value) +
+                                   static_cast<double>(k1_ - t.below) * std::sqrt(t.value);
+                wc_ = radius(bounds_.x, c, q.x, t.value, wc_);
+                wr_ = radius(bounds_.y, r, q.y, t.value, wr_);
+                split2_ = t.value;
+                return static_cast<float>(sum / static_cast<double>(k1_ - 1));
+            }
+            const lanes::Survey beyond = lanes::survey(d, n, limit2, reach2);
+            if (beyond.within_reach >= k1_) {
+                const lanes::Kth t = lanes::kthSmallest(d, n, k1_, beyond, kSteps, scratch_.data());
+                wc_ = std::max(wc_, radius(bounds_.x, c, q.x, t.value, wc_));
+                wr_ = std::max(wr_, radius(bounds_.y, r, q.y, t.value, wr_));
+                continue;
+            }
+            // Every cell within `limit` is inside the window: fewer than k exist.
+            if (bound > limit_) return kInf;
+            if (bx <= by) {
+                wc_ = std::min(2 * wc_, cols);
+            } else {
+                wr_ = std::min(2 * wr_, rows);
+            }
+        }
+    }
 
-NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
-                                          int neighbours, double max_search_mm, int threads) {
-    NeighbourDistances out;
-    const int rows = map.rows(), cols = map.cols();
-    const std::size_t k = static_cast<std::size_t>(neighbours);
-    thread_local std::vector<uint8_t> member_buffer;  // core/scratch.h
-    cellMask(map, cells, &member_buffer);
-    const std::vector<uint8_t>& member = member_buffer;
-    const GridBounds bounds = gridBounds(map, member);
-    const float limit = static_cast<float>(max_search_mm), limit2 = limit * limit;
-    out.d_mean.resize(cells.size());
+    long long candidates = 0;  // window cells visited
+
+  private:
+    static constexpr int kSteps = 6;  // values walked before a full selection
     // Smallest radius w >= 1 whose squared outside bound reaches t2 (the axis size
     // if none does). Squares throughout: sqrt(t2)^2 may round below t2, and the
-    // proof below compares squared distances. The bound never decreases with w (the
+    // proof compares squared distances. The bound never decreases with w (the
     // lines outside a wider window are a subset), so the search may start at the
     // radius the previous cell needed and step down or up: same radius, fewer steps.
-    auto radius = [](const AxisBound& axis, int i, float v, float t2, int hint) {
+    static int radius(const AxisBound& axis, int i, float v, float t2, int hint) {
         const int n = axis.size();
         auto reaches = [&](int w) { return sq(axis.outside(i, v, w)) >= t2; };
         int w = std::min(std::max(hint, 1), n);
@@ -86,86 +152,42 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
             while (w > 1 && reaches(w - 1)) --w;
         }
         return w;
-    };
-    auto radiusX = [&](int c, float x, float t2, int hint) {
-        return radius(bounds.x, c, x, t2, hint);
-    };
-    auto radiusY = [&](int r, float y, float t2, int hint) {
-        return radius(bounds.y, r, y, t2, hint);
-    };
-    // The query is its own nearest point (distance 0), so the k nearest others are
-    // the k + 1 nearest of the window minus one zero: same sum, no special case.
-    //
-    // Proof of a window: if >= k + 1 of its points lie within `reach` = min(outside
-    // bound, limit), they include the k + 1 nearest of the whole set (every point
-    // outside is >= bound away). Only points <= reach2 are then candidates, and
-    // fewer still: with a pivot p2 <= reach2, if >= k + 1 points are <= p2 the
-    // k + 1 nearest are among them. The pivot is the previous cell's (k+1)-th
-    // squared distance plus 30 %, so typically only a few more than k + 1 points
-    // reach the selection.
-    //
-    // A window without k + 1 points within reach but with k + 1 within limit has a
-    // (k+1)-th distance t >= the true one, so the window whose bounds reach t is
-    // provably enough. With fewer points the binding axis doubles. Each cell starts
-    // with the window its predecessor's t needed (neighbours agree).
-    const std::size_t k1 = k + 1;
+    }
+
+    const RangeMap& map_;
+    const Planes& planes_;
+    const GridBounds& bounds_;
+    const std::size_t k1_;
+    const float limit_;
+    int wr_ = 1, wc_ = 1;
+    float split2_ = 0.0f;
+    std::vector<float> d_;
+    std::vector<float> scratch_;
+};
+
+}  // namespace
+
+NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
+                                          int neighbours, double max_search_mm, int threads) {
+    NeighbourDistances out;
+    thread_local Planes planes_buffer;  // core/scratch.h
+    fillPlanes(map, cells, &planes_buffer);
+    // A reference: the workers' lambdas would name their own thread's buffer.
+    const Planes& planes = planes_buffer;
+    const GridBounds bounds = gridBounds(map, cells);
+    out.d_mean.resize(cells.size());
     // The cells in fixed chunks, each starting from the smallest window, so
     // the result does not depend on how many threads share the chunks.
     constexpr std::size_t kChunk = 4096;
     const std::size_t chunks = (cells.size() + kChunk - 1) / kChunk;
     std::vector<long long> chunk_candidates(chunks, 0);
     auto runChunk = [&](std::size_t chunk) {
-        std::vector<float> near(256);  // reused: no allocation per cell
-        int wr = 1, wc = 1;
-        float pivot2 = kInf;
-        long long candidates = 0;
+        WindowSearch search(map, planes, bounds, static_cast<std::size_t>(neighbours),
+                            static_cast<float>(max_search_mm));
         const std::size_t end = std::min(cells.size(), (chunk + 1) * kChunk);
-        for (std::size_t n = chunk * kChunk; n < end; ++n) {
-            const CellIndex self = cells[n];
-            const int r = map.rowOf(self), c = map.colOf(self);
-            const Point3f q = map[self];
-            float result = kInf;
-            for (;;) {
-                const float bx = bounds.x.outside(c, q.x, wc), by = bounds.y.outside(r, q.y, wr);
-                const float bound = std::min(bx, by), reach2 = std::min(sq(bound), limit2);
-                const int r0 = std::max(0, r - wr), r1 = std::min(rows - 1, r + wr);
-                const int c0 = std::max(0, c - wc), c1 = std::min(cols - 1, c + wc);
-                const float p2 = std::min(pivot2, reach2);
-                candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-                const std::size_t m = packWindow(map, member, q, r0, r1, c0, c1, p2, &near);
-                if (m >= k1) {
-                    double sum = 0.0;
-                    float t2 = 0.0f;
-                    kNearestSum(near.data(), m, k1, &sum, &t2);
-                    result = static_cast<float>(sum / k);
-                    wc = radiusX(c, q.x, t2, wc);
-                    wr = radiusY(r, q.y, t2, wr);
-                    pivot2 = 1.15f * t2;
-                    break;
-                }
-                pivot2 = kInf;
-                if (p2 < reach2 &&
-                    packWindow(map, member, q, r0, r1, c0, c1, reach2, &near) >= k1) {
-                    continue;  // the pivot was too tight: this window suffices
-                }
-                const std::size_t m_all = packWindow(map, member, q, r0, r1, c0, c1, limit2, &near);
-                if (m_all >= k1) {
-                    std::nth_element(near.begin(), near.begin() + (k1 - 1), near.begin() + m_all);
-                    wc = std::max(wc, radiusX(c, q.x, near[k1 - 1], wc));
-                    wr = std::max(wr, radiusY(r, q.y, near[k1 - 1], wr));
-                    continue;
-                }
-                // Every cell within `limit` is inside the window: fewer than k exist.
-                if (bound > limit) break;
-                if (bx <= by) {
-                    wc = std::min(2 * wc, cols);
-                } else {
-                    wr = std::min(2 * wr, rows);
-                }
-            }
-            out.d_mean[n] = result;
-        }
-        chunk_candidates[chunk] = candidates;
+        for (std::size_t n = chunk * kChunk; n < end; ++n)
+            out.d_mean[n] = search.meanDistance(cells[n]);
+        chunk_candidates[chunk] = search.candidates;
     };
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     arena.execute(

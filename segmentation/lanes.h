@@ -1,0 +1,177 @@
+#pragma once
+// Four-float lanes (GCC/Clang vector extensions: SSE on x86-64, NEON on ARM)
+// for the statistical filter's window search, and the order statistics it
+// needs on a dense array of squared distances.
+//
+// Why: a cell's k nearest neighbours come from a window of ~35 cells (7 rows
+// x 5 columns on the paper's grid). As nine lane vectors, counting entries
+// below a value, the largest entry below it and the sum of roots are a few
+// vector operations each, without a data-dependent branch, where a scalar
+// selection (nth_element) mispredicted on every other step.
+//
+// NaN entries (cells outside the set, padding) take part in no comparison,
+// so every function below ignores them. Arrays hold n lane vectors: 4n floats.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <limits>
+
+namespace pickcell::lanes {
+
+constexpr int kWidth = 4;
+typedef float Lanes __attribute__((vector_size(kWidth * sizeof(float))));
+typedef int LaneMask __attribute__((vector_size(kWidth * sizeof(int))));
+
+inline Lanes splat(float v) { return Lanes{} + v; }
+inline Lanes load(const float* p) {  // unaligned
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+inline void store(float* p, Lanes v) { std::memcpy(p, &v, sizeof v); }
+
+// Horizontal reductions by two shuffles (lane access would go through memory).
+inline int sum(LaneMask v) {
+    v += __builtin_shufflevector(v, v, 2, 3, 0, 1);
+    v += __builtin_shufflevector(v, v, 1, 0, 3, 2);
+    return v[0];
+}
+inline float max(Lanes v) {
+    Lanes w = __builtin_shufflevector(v, v, 2, 3, 0, 1);
+    v = w > v ? w : v;
+    w = __builtin_shufflevector(v, v, 1, 0, 3, 2);
+    v = w > v ? w : v;
+    return v[0];
+}
+inline float min(Lanes v) {
+    Lanes w = __builtin_shufflevector(v, v, 2, 3, 0, 1);
+    v = w < v ? w : v;
+    w = __builtin_shufflevector(v, v, 1, 0, 3, 2);
+    v = w < v ? w : v;
+    return v[0];
+}
+
+// One pass: the number of entries <= `reach` and, around `guess`, the number
+// of entries <= it, the largest of those and the smallest entry above it.
+struct Survey {
+    std::size_t within_reach = 0, at_most_guess = 0;
+    float largest_at_most = -std::numeric_limits<float>::infinity();
+    float smallest_above = std::numeric_limits<float>::infinity();
+};
+inline Survey survey(const float* d, std::size_t n, float reach, float guess) {
+    const Lanes vr = splat(reach), vg = splat(guess);
+    const Lanes low = splat(-std::numeric_limits<float>::infinity()), high = -low;
+    LaneMask cr = {}, cg = {};
+    Lanes lo = low, hi = high;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Lanes x = load(d + kWidth * i);
+        cr -= x <= vr;  // true is -1
+        const LaneMask in = x <= vg;
+        cg -= in;
+        const Lanes y = in ? x : low, z = x > vg ? x : high;
+        lo = y > lo ? y : lo;
+        hi = z < hi ? z : hi;
+    }
+    return {static_cast<std::size_t>(sum(cr)), static_cast<std::size_t>(sum(cg)), max(lo),
+            min(hi)};
+}
+
+// Number of entries < v and the largest of them (-inf if none).
+struct Below {
+    std::size_t count = 0;
+    float largest = -std::numeric_limits<float>::infinity();
+};
+inline Below below(const float* d, std::size_t n, float v) {
+    const Lanes vv = splat(v), none = splat(-std::numeric_limits<float>::infinity());
+    LaneMask c = {};
+    Lanes m = none;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Lanes x = load(d + kWidth * i);
+        const LaneMask in = x < vv;
+        c -= in;
+        const Lanes y = in ? x : none;
+        m = y > m ? y : m;
+    }
+    return {static_cast<std::size_t>(sum(c)), max(m)};
+}
+
+// Number of entries <= v and the smallest entry > v (+inf if none).
+struct Above {
+    std::size_t at_most = 0;
+    float smallest = std::numeric_limits<float>::infinity();
+};
+inline Above above(const float* d, std::size_t n, float v) {
+    const Lanes vv = splat(v), none = splat(std::numeric_limits<float>::infinity());
+    LaneMask c = {};
+    Lanes m = none;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Lanes x = load(d + kWidth * i);
+        c -= x <= vv;
+        const Lanes y = x > vv ? x : none;
+        m = y < m ? y : m;
+    }
+    return {static_cast<std::size_t>(sum(c)), min(m)};
+}
+
+// Sum of sqrt(entry) over the entries < v, in double. The roots are floats of
+// similar magnitude, so the double sum is exact and does not depend on the
+// order of the entries.
+inline double rootSumBelow(const float* d, std::size_t n, float v) {
+    typedef double Doubles __attribute__((vector_size(2 * sizeof(double))));
+    const Lanes vv = splat(v), zero = {};
+    Doubles lo = {}, hi = {};
+    for (std::size_t i = 0; i < n; ++i) {
+        const Lanes x = load(d + kWidth * i);
+        const Lanes y = x < vv ? x : zero;
+        Lanes root;
+        for (int l = 0; l < kWidth; ++l) root[l] = std::sqrt(y[l]);
+        lo += __builtin_convertvector(__builtin_shufflevector(root, root, 0, 1), Doubles);
+        hi += __builtin_convertvector(__builtin_shufflevector(root, root, 2, 3), Doubles);
+    }
+    lo += hi;
+    return lo[0] + lo[1];
+}
+
+// The k-th smallest entry (k >= 1; at least k entries are not NaN) and the
+// number of entries below it, walking the distinct values from the survey's
+// guess, the previous cell's answer: on a smooth surface it is within a few
+// values of the new one, so one or two passes decide it. After `steps` values
+// one selection over the entries (copied to `scratch`, room for 4n) runs
+// instead.
+struct Kth {
+    float value = 0.0f;
+    std::size_t below = 0;
+};
+inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, const Survey& around,
+                       int steps, float* scratch) {
+    if (around.at_most_guess >= k) {
+        // Down: v has >= k entries <= it; it is the k-th once fewer lie below.
+        float v = around.largest_at_most;
+        for (int s = 0; s < steps; ++s) {
+            const Below b = below(d, n, v);
+            if (b.count < k) return {v, b.count};
+            v = b.largest;
+        }
+    } else {
+        // Up: fewer than k entries are <= u, v is the next larger entry; v is
+        // the k-th once k are <= it, and the entries below it are those <= u.
+        std::size_t at_most_u = around.at_most_guess;
+        float v = around.smallest_above;
+        for (int s = 0; s < steps; ++s) {
+            const Above a = above(d, n, v);
+            if (a.at_most >= k) return {v, at_most_u};
+            at_most_u = a.at_most;
+            v = a.smallest;
+        }
+    }
+    const std::size_t m = static_cast<std::size_t>(
+        std::remove_if(scratch, std::copy(d, d + kWidth * n, scratch),
+                       [](float x) { return std::isnan(x); }) -
+        scratch);
+    std::nth_element(scratch, scratch + (k - 1), scratch + m);
+    const float v = scratch[k - 1];
+    return {v, below(d, n, v).count};
+}
+
+}  // namespace pickcell::lanes
