@@ -24,7 +24,8 @@ struct Clustering {
 
 // On the grid: every cell's window is sized so that all cells within d_ThE lie in
 // it (grid_bounds.h); pairs are joined with union-find, so cost is linear in the
-// points for a bounded window.
+// points for a bounded window. The working arrays are indexed by member cell, so
+// no pass runs over the whole map. `cells` need not be sorted (a copy is then).
 Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
                              const ClusteringParams& params);
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 #include <tuple>
 
 #include "segmentation/union_find.h"
@@ -86,6 +87,28 @@ TEST(Clustering, StepSeparatesAndMinPointsDropsNoise) {
     // g-RBNN: a small z weight makes the step "close", joining both halves.
     p.scale_z = 0.2;
     EXPECT_EQ(euclideanClusters(map, validCells(map), p).clusters.size(), 1u);
+}
+
+// The cells need not be sorted or distinct (the search sorts a copy then):
+// same clusters, and the same labels even with a cell listed twice.
+TEST(Clustering, CellOrderAndDuplicatesDoNotMatter) {
+    test::RandomGridSpec spec;
+    spec.seed = 7;
+    spec.hole_ratio = 0.45;
+    const RangeMap map = test::randomGrid(spec);
+    const CellIndices sorted = validCells(map);
+    CellIndices shuffled = sorted;
+    std::mt19937 rng(7);
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    ClusteringParams p;
+    p.distance_mm = 0.3;
+    p.min_points = 1;
+    const Clustering want = euclideanClusters(map, sorted, p);
+    ASSERT_GT(want.clusters.size(), 1u);
+    EXPECT_EQ(euclideanClusters(map, shuffled, p).clusters, want.clusters);
+    const std::vector<int32_t> labels = componentLabels(map, sorted, p);
+    shuffled.insert(shuffled.end(), sorted.begin(), sorted.begin() + sorted.size() / 3);
+    EXPECT_EQ(componentLabels(map, shuffled, p), labels);
 }
 
 }  // namespace
