@@ -19,31 +19,24 @@ float betweenIntervals(float a_lo, float a_hi, float b_lo, float b_hi) {
 AxisBound::AxisBound(std::vector<float> lo, std::vector<float> hi)
     : lo_(std::move(lo)), hi_(std::move(hi)) {
     const int n = size();
-    pre_lo_.assign(n, kInf);
-    pre_hi_.assign(n, -kInf);
-    suf_lo_.assign(n, kInf);
-    suf_hi_.assign(n, -kInf);
+    pre_lo_.assign(n + 1, kInf);
+    pre_hi_.assign(n + 1, -kInf);
+    suf_lo_.assign(n + 1, kInf);
+    suf_hi_.assign(n + 1, -kInf);
     for (int i = 0; i < n; ++i) {
-        pre_lo_[i] = std::min(lo_[i], i > 0 ? pre_lo_[i - 1] : kInf);
-        pre_hi_[i] = std::max(hi_[i], i > 0 ? pre_hi_[i - 1] : -kInf);
+        pre_lo_[i + 1] = std::min(lo_[i], pre_lo_[i]);
+        pre_hi_[i + 1] = std::max(hi_[i], pre_hi_[i]);
     }
     for (int i = n - 1; i >= 0; --i) {
-        suf_lo_[i] = std::min(lo_[i], i + 1 < n ? suf_lo_[i + 1] : kInf);
-        suf_hi_[i] = std::max(hi_[i], i + 1 < n ? suf_hi_[i + 1] : -kInf);
+        suf_lo_[i] = std::min(lo_[i], suf_lo_[i + 1]);
+        suf_hi_[i] = std::max(hi_[i], suf_hi_[i + 1]);
     }
 }
 
 float AxisBound::outsideLine(int i, int radius) const {
-    float d = kInf;
-    if (i + radius + 1 < size()) {
-        const int j = i + radius + 1;
-        d = std::min(d, betweenIntervals(lo_[i], hi_[i], suf_lo_[j], suf_hi_[j]));
-    }
-    if (i - radius - 1 >= 0) {
-        const int j = i - radius - 1;
-        d = std::min(d, betweenIntervals(lo_[i], hi_[i], pre_lo_[j], pre_hi_[j]));
-    }
-    return d;
+    const int hi = std::min(i + radius + 1, size()), lo = std::max(i - radius, 0);
+    return std::min(betweenIntervals(lo_[i], hi_[i], suf_lo_[hi], suf_hi_[hi]),
+                    betweenIntervals(lo_[i], hi_[i], pre_lo_[lo], pre_hi_[lo]));
 }
 
 int AxisBound::radiusFor(int i, float d) const {

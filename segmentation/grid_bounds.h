@@ -28,12 +28,12 @@ class AxisBound {
     int size() const { return static_cast<int>(lo_.size()); }
     // Smallest |v' - v| over the set's cells in lines i' with |i' - i| > radius;
     // +inf if there are none.
+    // Branch-free (the k-NN search calls it several times per cell): an index
+    // past either end selects the sentinel, an empty range.
     float outside(int i, float v, int radius) const {
-        float d = std::numeric_limits<float>::infinity();
-        const int hi = i + radius + 1, lo = i - radius - 1;
-        if (hi < size()) d = std::min(d, toInterval(v, suf_lo_[hi], suf_hi_[hi]));
-        if (lo >= 0) d = std::min(d, toInterval(v, pre_lo_[lo], pre_hi_[lo]));
-        return d;
+        const int hi = std::min(i + radius + 1, size()), lo = std::max(i - radius, 0);
+        return std::min(toInterval(v, suf_lo_[hi], suf_hi_[hi]),
+                        toInterval(v, pre_lo_[lo], pre_hi_[lo]));
     }
     // Same, for every v in the line's own range [lo_i, hi_i] (a per-line bound).
     float outsideLine(int i, int radius) const;
@@ -41,14 +41,14 @@ class AxisBound {
     int radiusFor(int i, float d) const;
 
   private:
-    // Distance from v to [lo, hi]; +inf for an empty interval (lo > hi).
+    // Distance from finite v to [lo, hi]; +inf for the empty range [+inf, -inf]
+    // (the only empty one here: every range starts as it and only grows).
     static float toInterval(float v, float lo, float hi) {
-        if (lo > hi) return std::numeric_limits<float>::infinity();
         return std::max(0.0f, std::max(lo - v, v - hi));
     }
     std::vector<float> lo_, hi_;          // per line
-    std::vector<float> pre_lo_, pre_hi_;  // range of lines [0, i]
-    std::vector<float> suf_lo_, suf_hi_;  // range of lines [i, n)
+    std::vector<float> pre_lo_, pre_hi_;  // [j]: range of lines [0, j), size n + 1
+    std::vector<float> suf_lo_, suf_hi_;  // [j]: range of lines [j, n), size n + 1
 };
 
 struct GridBounds {
