@@ -55,6 +55,7 @@ inline float min(Lanes v) {
 // One pass: the number of entries <= `reach` and, around `guess`, the number
 // of entries <= it, the largest of those and the smallest entry above it.
 struct Survey {
+    float guess = 0.0f;
     std::size_t within_reach = 0, at_most_guess = 0;
     float largest_at_most = -std::numeric_limits<float>::infinity();
     float smallest_above = std::numeric_limits<float>::infinity();
@@ -73,7 +74,7 @@ inline Survey survey(const float* d, std::size_t n, float reach, float guess) {
         lo = y > lo ? y : lo;
         hi = z < hi ? z : hi;
     }
-    return {static_cast<std::size_t>(sum(cr)), static_cast<std::size_t>(sum(cg)), max(lo),
+    return {guess, static_cast<std::size_t>(sum(cr)), static_cast<std::size_t>(sum(cg)), max(lo),
             min(hi)};
 }
 
@@ -136,15 +137,27 @@ inline double rootSumBelow(const float* d, std::size_t n, float v) {
 // The k-th smallest entry (k >= 1; at least k entries are not NaN) and the
 // number of entries below it, walking the distinct values from the survey's
 // guess, the previous cell's answer: on a smooth surface it is within a few
-// values of the new one, so one or two passes decide it. After `steps` values
-// one selection over the entries (copied to `scratch`, room for 4n) runs
-// instead.
+// values of the new one, so one or two passes decide it (a guess further off
+// is first rescaled). After `steps` values one selection over the entries
+// (copied to `scratch`, room for 4n) runs instead.
 struct Kth {
     float value = 0.0f;
     std::size_t below = 0;
 };
-inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, const Survey& around,
-                       int steps, float* scratch) {
+inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey around, int steps,
+                       float* scratch) {
+    // A guess far off (a run's first cell, a chunk's): on a surface the number of
+    // entries within a squared distance grows about linearly with it (a disc's
+    // area), so a guess scaled by k / count lands within a few values.
+    for (int rescale = 0; rescale < 2; ++rescale) {
+        const long e = static_cast<long>(around.at_most_guess) - static_cast<long>(k);
+        if (std::abs(e) <= steps / 2) break;
+        const float guess = around.at_most_guess > 1
+                                ? around.guess * static_cast<float>(k) /
+                                      static_cast<float>(around.at_most_guess)
+                                : around.smallest_above * static_cast<float>(k);
+        around = survey(d, n, guess, guess);
+    }
     if (around.at_most_guess >= k) {
         // Down: v has >= k entries <= it; it is the k-th once fewer lie below.
         float v = around.largest_at_most;

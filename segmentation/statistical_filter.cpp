@@ -110,8 +110,7 @@ class WindowSearch {
                 // The k + 1 smallest: those below t and t as often as needed.
                 const double sum = lanes::rootSumBelow(d, n, t.value) +
                                    static_cast<double>(k1_ - t.below) * std::sqrt(t.value);
-                wc_ = radius(bounds_.x, c, q.x, t.value, wc_);
-                wr_ = radius(bounds_.y, r, q.y, t.value, wr_);
+                resize(r, c, q, t.value);
                 split2_ = t.value;
                 return static_cast<float>(sum / static_cast<double>(k1_ - 1));
             }
@@ -136,6 +135,17 @@ class WindowSearch {
 
   private:
     static constexpr int kSteps = 6;  // values walked before a full selection
+    // The next cell's window: the radii that prove t2 here. They only decide the
+    // cost, never the result, so they are kept while t2 stays within
+    // [0.8, 1] of the value they were sized for on this row (the next cell,
+    // one column on, most likely needs the same).
+    void resize(int r, int c, const Point3f& q, float t2) {
+        if (r == sized_row_ && t2 <= sized2_ && t2 >= 0.8f * sized2_) return;
+        wc_ = radius(bounds_.x, c, q.x, t2, wc_);
+        wr_ = radius(bounds_.y, r, q.y, t2, wr_);
+        sized_row_ = r;
+        sized2_ = t2;
+    }
     // Smallest radius w >= 1 whose squared outside bound reaches t2 (the axis size
     // if none does). Squares throughout: sqrt(t2)^2 may round below t2, and the
     // proof compares squared distances. The bound never decreases with w (the
@@ -160,6 +170,8 @@ class WindowSearch {
     const std::size_t k1_;
     const float limit_;
     int wr_ = 1, wc_ = 1;
+    int sized_row_ = -1;  // row and t2 the radii were computed for
+    float sized2_ = 0.0f;
     float split2_ = 0.0f;
     std::vector<float> d_;
     std::vector<float> scratch_;
