@@ -78,41 +78,70 @@ inline Survey survey(const float* d, std::size_t n, float reach, float guess) {
             min(hi)};
 }
 
-// Number of entries < v and the largest of them (-inf if none).
+// The two largest over the lanes of per-lane pairs (a0 >= a1), as a multiset:
+// each step merges every lane's pair with another lane's.
+inline void largestTwo(Lanes a0, Lanes a1, float* first, float* second) {
+    for (int step = 0; step < 2; ++step) {
+        const Lanes b0 = step == 0 ? __builtin_shufflevector(a0, a0, 2, 3, 0, 1)
+                                   : __builtin_shufflevector(a0, a0, 1, 0, 3, 2);
+        const Lanes b1 = step == 0 ? __builtin_shufflevector(a1, a1, 2, 3, 0, 1)
+                                   : __builtin_shufflevector(a1, a1, 1, 0, 3, 2);
+        const Lanes low0 = a0 < b0 ? a0 : b0, high1 = a1 > b1 ? a1 : b1;
+        a0 = a0 > b0 ? a0 : b0;
+        a1 = low0 > high1 ? low0 : high1;
+    }
+    *first = a0[0];
+    *second = a1[0];
+}
+
+// Number of entries < v and the two largest of them (a multiset; -inf if none).
 struct Below {
     std::size_t count = 0;
-    float largest = -std::numeric_limits<float>::infinity();
+    float largest[2] = {-std::numeric_limits<float>::infinity(),
+                        -std::numeric_limits<float>::infinity()};
 };
 inline Below below(const float* d, std::size_t n, float v) {
     const Lanes vv = splat(v), none = splat(-std::numeric_limits<float>::infinity());
     LaneMask c = {};
-    Lanes m = none;
+    Lanes m0 = none, m1 = none;
     for (std::size_t i = 0; i < n; ++i) {
         const Lanes x = load(d + kWidth * i);
         const LaneMask in = x < vv;
         c -= in;
-        const Lanes y = in ? x : none;
-        m = y > m ? y : m;
+        const Lanes y = in ? x : none, y_low = y < m0 ? y : m0;
+        m1 = y_low > m1 ? y_low : m1;
+        m0 = y > m0 ? y : m0;
     }
-    return {static_cast<std::size_t>(sum(c)), max(m)};
+    Below b;
+    b.count = static_cast<std::size_t>(sum(c));
+    largestTwo(m0, m1, &b.largest[0], &b.largest[1]);
+    return b;
 }
 
-// Number of entries <= v and the smallest entry > v (+inf if none).
+// Number of entries <= v and the two smallest entries > v (+inf if none).
 struct Above {
     std::size_t at_most = 0;
-    float smallest = std::numeric_limits<float>::infinity();
+    float smallest[2] = {std::numeric_limits<float>::infinity(),
+                         std::numeric_limits<float>::infinity()};
 };
 inline Above above(const float* d, std::size_t n, float v) {
-    const Lanes vv = splat(v), none = splat(std::numeric_limits<float>::infinity());
+    // The two smallest are the negated two largest of the negated entries.
+    const Lanes vv = splat(v), none = splat(-std::numeric_limits<float>::infinity());
     LaneMask c = {};
-    Lanes m = none;
+    Lanes m0 = none, m1 = none;
     for (std::size_t i = 0; i < n; ++i) {
         const Lanes x = load(d + kWidth * i);
         c -= x <= vv;
-        const Lanes y = x > vv ? x : none;
-        m = y < m ? y : m;
+        const Lanes y = x > vv ? -x : none, y_low = y < m0 ? y : m0;
+        m1 = y_low > m1 ? y_low : m1;
+        m0 = y > m0 ? y : m0;
     }
-    return {static_cast<std::size_t>(sum(c)), min(m)};
+    Above a;
+    a.at_most = static_cast<std::size_t>(sum(c));
+    largestTwo(m0, m1, &a.smallest[0], &a.smallest[1]);
+    a.smallest[0] = -a.smallest[0];
+    a.smallest[1] = -a.smallest[1];
+    return a;
 }
 
 // Sum of sqrt(entry) over the entries < v, in double. The roots are floats of
@@ -160,22 +189,28 @@ inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey arou
     }
     if (around.at_most_guess >= k) {
         // Down: v has >= k entries <= it; it is the k-th once fewer lie below.
+        // Each pass also sees the next value down, decided at once if single.
         float v = around.largest_at_most;
         for (int s = 0; s < steps; ++s) {
             const Below b = below(d, n, v);
             if (b.count < k) return {v, b.count};
-            v = b.largest;
+            const bool single = b.largest[1] < b.largest[0];
+            if (single && b.count - 1 < k) return {b.largest[0], b.count - 1};
+            v = single ? b.largest[1] : b.largest[0];
         }
     } else {
         // Up: fewer than k entries are <= u, v is the next larger entry; v is
         // the k-th once k are <= it, and the entries below it are those <= u.
+        // Each pass also sees the value after v, decided at once if single.
         std::size_t at_most_u = around.at_most_guess;
         float v = around.smallest_above;
         for (int s = 0; s < steps; ++s) {
             const Above a = above(d, n, v);
             if (a.at_most >= k) return {v, at_most_u};
-            at_most_u = a.at_most;
-            v = a.smallest;
+            const bool single = a.smallest[0] < a.smallest[1];
+            if (single && a.at_most + 1 >= k) return {a.smallest[0], a.at_most};
+            at_most_u = single ? a.at_most + 1 : a.at_most;
+            v = single ? a.smallest[1] : a.smallest[0];
         }
     }
     const std::size_t m = static_cast<std::size_t>(
