@@ -57,18 +57,25 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonRe
         std::printf("%s: plate fit failed: %s\n", name, fit.message.c_str());
         return;
     }
-    // Ours: stage medians over the runs.
-    std::vector<SegmentationResult> results;
+    // Ours: stage medians over the runs. Each run's result replaces the last, as
+    // in the pick cycle (keeping every result alive would hand each run fresh
+    // pages, whose first-touch faults the cell does not pay in steady state).
+    SegmentationResult res;
+    std::vector<StageTimings> timings;
     double total_cpu = 0, sor_cpu = 0, ece_cpu = 0;
     const double total = medianMs(
-        runs, [&] { results.push_back(segment(scan, fit.model, params)); }, &total_cpu);
+        runs,
+        [&] {
+            res = segment(scan, fit.model, params);
+            timings.push_back(res.ms);
+        },
+        &total_cpu);
     auto stage = [&](double StageTimings::*field) {
         std::vector<double> v;
-        for (const auto& r : results) v.push_back(r.ms.*field);
+        for (const StageTimings& t : timings) v.push_back(t.*field);
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
         return v[v.size() / 2];
     };
-    const SegmentationResult& res = results.front();
 
     // PCL on the same object points (unorganised: the organised path aborts on NaN
     // cells in Debian's asserting build unless given indices, pitfalls.md).
