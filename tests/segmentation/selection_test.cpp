@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <random>
 #include <tuple>
 
 #include "test_maps.h"
@@ -252,6 +253,60 @@ TEST(Selection, ChainAndDisabled) {
     SelectionParams off;
     off.enabled = false;
     EXPECT_EQ(selectClusters(map, {a, b, c}, off).selected, (std::vector<uint8_t>{1, 1, 1}));
+}
+
+// Two clusters across a strip of w cells without data touch iff w <= the gap;
+// the fronts meet in the strip's middle, where stopping them early would show.
+TEST(TouchingPairs, AcrossAStripUpToTheGap) {
+    for (int w = 1; w <= 12; ++w) {
+        RangeMap map(6, 20 + w);
+        test::fillBox(map, 0, 5, 0, 9, 1.0f);
+        test::fillBox(map, 0, 5, 10 + w, 19 + w, 1.0f);
+        const std::vector<CellIndices> clusters = {boxCells(map, 0, 5, 0, 9),
+                                                   boxCells(map, 0, 5, 10 + w, 19 + w)};
+        const std::vector<uint8_t> both = {1, 1};
+        for (int gap = 1; gap <= 12; ++gap) {
+            const auto expected = w <= gap ? std::vector<std::pair<int, int>>{{0, 1}}
+                                           : std::vector<std::pair<int, int>>{};
+            EXPECT_EQ(touchingPairs(map, clusters, nullptr, gap), expected) << w << " " << gap;
+            EXPECT_EQ(touchingPairs(map, clusters, nullptr, gap, &both), expected)
+                << w << " " << gap;
+        }
+    }
+}
+
+// touchingPairs without grow stops the fronts at half the gap (selection.cpp
+// says why); growing every cluster explicitly runs them out to the full gap.
+// Seeded scenes of 3 x 3 blocks (no data, plate, unclustered object cells or
+// one of 6 clusters), odd and even gaps: the same pairs.
+TEST(TouchingPairs, FrontsStoppedAtHalfTheGapFindTheSamePairs) {
+    constexpr int kRows = 42, kCols = 60, kBlock = 3, kClusters = 6;
+    for (uint32_t seed = 1; seed <= 30; ++seed) {
+        std::mt19937 rng(seed);
+        std::uniform_int_distribution<int> kind(0,
+                                                kClusters + 4);  // 0-2 no data, 3 plate, 4 object
+        RangeMap map(kRows, kCols);
+        std::vector<int> block_kind((kRows / kBlock) * (kCols / kBlock));
+        for (int& k : block_kind) k = kind(rng);
+        std::vector<CellIndices> clusters(kClusters);
+        CellIndices object;
+        for (int r = 0; r < kRows; ++r) {
+            for (int c = 0; c < kCols; ++c) {
+                const int k = block_kind[(r / kBlock) * (kCols / kBlock) + c / kBlock];
+                if (k <= 2) continue;  // missing
+                map.at(r, c) = {c * 0.1f, r * 0.1f, k == 3 ? 0.0f : 1.0f};
+                if (k == 3) continue;  // plate
+                object.push_back(map.index(r, c));
+                if (k >= 5) clusters[k - 5].push_back(map.index(r, c));
+            }
+        }
+        const std::vector<uint8_t> all(kClusters, 1);
+        for (int gap : {1, 2, 3, 4, 5, 8, 13, 255}) {
+            EXPECT_EQ(touchingPairs(map, clusters, &object, gap),
+                      touchingPairs(map, clusters, &object, gap, &all))
+                << "seed " << seed << " gap " << gap;
+        }
+    }
 }
 
 }  // namespace
