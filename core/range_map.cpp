@@ -30,13 +30,13 @@ CellBox boundingBox(const RangeMap& map, const CellIndices& cells) {
     if (cells.empty()) return box;
     box.row_min = box.col_min = std::numeric_limits<int>::max();
     box.row_max = box.col_max = std::numeric_limits<int>::min();
-    for (CellIndex i : cells) {
-        const int r = map.rowOf(i), c = map.colOf(i);
-        box.row_min = std::min(box.row_min, r);
-        box.row_max = std::max(box.row_max, r);
-        box.col_min = std::min(box.col_min, c);
-        box.col_max = std::max(box.col_max, c);
-    }
+    forEachRowCol(cells, 0, static_cast<CellIndex>(cells.size()), map.cols(),
+                  [&](CellIndex, int r, int c) {
+                      box.row_min = std::min(box.row_min, r);
+                      box.row_max = std::max(box.row_max, r);
+                      box.col_min = std::min(box.col_min, c);
+                      box.col_max = std::max(box.col_max, c);
+                  });
     return box;
 }
 

@@ -83,6 +83,25 @@ class RangeMap {
 CellIndices validCells(const RangeMap& map);
 std::size_t countValid(const RangeMap& map);
 
+// Calls visit(i, row, col) for cells[begin, end) in list order. One division
+// per run of cells in one row instead of one per cell: cell lists are mostly
+// row-major, so the row changes rarely (any order stays correct, only slower).
+template <class Visit>
+void forEachRowCol(const CellIndices& cells, CellIndex begin, CellIndex end, int cols,
+                   Visit&& visit) {
+    int r = -1;
+    CellIndex row_start = 0, row_end = 0;  // [row_start, row_end) = the cells of row r
+    for (CellIndex k = begin; k < end; ++k) {
+        const CellIndex i = cells[k];
+        if (i < row_start || i >= row_end) {
+            r = i / cols;
+            row_start = r * cols;
+            row_end = row_start + cols;
+        }
+        visit(i, r, i - row_start);
+    }
+}
+
 // Bounding box in (row, col) of a set of cells.
 CellBox boundingBox(const RangeMap& map, const CellIndices& cells);
 // Mean z of the cells (all valid), 0 for none.

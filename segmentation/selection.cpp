@@ -9,24 +9,6 @@
 namespace pickcell {
 namespace {
 
-// Calls visit(i, row, col) for each cell in list order. One division per run
-// of cells in one row instead of one per cell: cluster lists are row-major, so
-// the row changes rarely (any order stays correct, only slower).
-template <class Visit>
-void forRowCol(const CellIndices& cells, CellIndex begin, CellIndex end, int cols, Visit&& visit) {
-    int r = -1;
-    CellIndex row_start = 0, row_end = 0;  // [row_start, row_end) = the cells of row r
-    for (CellIndex k = begin; k < end; ++k) {
-        const CellIndex i = cells[k];
-        if (i < row_start || i >= row_end) {
-            r = i / cols;
-            row_start = r * cols;
-            row_end = row_start + cols;
-        }
-        visit(i, r, i - row_start);
-    }
-}
-
 // A cluster's bounding box, and whether its cells are in row-major order.
 struct Extent {
     CellBox box;
@@ -40,7 +22,7 @@ Extent extentOf(const CellIndices& cells, int cols) {
     b.row_min = b.col_min = std::numeric_limits<int>::max();
     b.row_max = b.col_max = std::numeric_limits<int>::min();
     CellIndex previous = std::numeric_limits<CellIndex>::min();
-    forRowCol(cells, 0, static_cast<CellIndex>(cells.size()), cols, [&](CellIndex i, int r, int c) {
+    forEachRowCol(cells, 0, static_cast<CellIndex>(cells.size()), cols, [&](CellIndex i, int r, int c) {
         b.row_min = std::min(b.row_min, r);
         b.row_max = std::max(b.row_max, r);
         b.col_min = std::min(b.col_min, c);
@@ -70,7 +52,7 @@ InBox pointsInBox(const RangeMap& map, const CellIndices& cells, bool sorted, co
                                      cells.begin());
     }
     InBox in;
-    forRowCol(cells, begin, end, cols, [&](CellIndex i, int r, int c) {
+    forEachRowCol(cells, begin, end, cols, [&](CellIndex i, int r, int c) {
         if (r < box.row_min || r > box.row_max || c < box.col_min || c > box.col_max) return;
         ++in.points;
         in.sum_z += map[i].z;
@@ -114,7 +96,7 @@ void startFronts(const RangeMap& map, const std::vector<CellIndices>& clusters,
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         if (grow && !(*grow)[k]) continue;
         const CellIndices& cells = clusters[k];
-        forRowCol(cells, 0, static_cast<CellIndex>(cells.size()), cols,
+        forEachRowCol(cells, 0, static_cast<CellIndex>(cells.size()), cols,
                   [&](CellIndex i, int r, int c) {
                       const bool inner = r > 0 && r + 1 < rows && c > 0 && c + 1 < cols &&
                                          owner[i - cols] == k && owner[i + cols] == k &&
