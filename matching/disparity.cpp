@@ -39,7 +39,12 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         grow(cluster.cells_box.row_min, cluster.cells_box.col_min);
         grow(cluster.cells_box.row_max, cluster.cells_box.col_max);
     }
-    std::vector<Projected> proj;
+    // Working rasters, reused between calls (core/scratch.h): an alignment
+    // computes up to three disparity maps, and fresh pages cost more than the
+    // raster.
+    thread_local std::vector<Projected> proj;
+    thread_local std::vector<float> tz, filled;
+    proj.clear();
     proj.reserve(template_points.size());
     for (const Eigen::Vector3f& p : template_points) {
         const Eigen::Vector3d q = T_world_part * p.cast<double>();
@@ -60,28 +65,29 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
     }
     dm.row0 = r_min, dm.col0 = c_min;
     dm.rows = r_max - r_min + 1, dm.cols = c_max - c_min + 1;
-    const std::size_t n = static_cast<std::size_t>(dm.rows) * dm.cols;
+    const int rows = dm.rows, cols = dm.cols;
+    const std::size_t n = static_cast<std::size_t>(rows) * cols;
 
     // Template raster: the point nearest the sensor wins a cell.
     const float toward = static_cast<float>(cluster.projection.towardSensor());
-    std::vector<float> tz(n, kNaN);
+    tz.assign(n, kNaN);
     for (const Projected& p : proj) {
-        float& z = tz[(p.row - dm.row0) * dm.cols + (p.col - dm.col0)];
+        float& z = tz[(p.row - dm.row0) * cols + (p.col - dm.col0)];
         if (std::isnan(z) || toward * (p.z - z) > 0.0f) z = p.z;
     }
-    std::vector<float> filled = tz;
-    for (int r = 1; r + 1 < dm.rows; ++r) {
-        for (int c = 1; c + 1 < dm.cols; ++c) {
-            if (!std::isnan(tz[r * dm.cols + c])) continue;
+    filled = tz;
+    for (int r = 1; r + 1 < rows; ++r) {
+        for (int c = 1; c + 1 < cols; ++c) {
+            if (!std::isnan(tz[r * cols + c])) continue;
             int k = 0;
             float sum = 0.0f;
             for (int dr = -1; dr <= 1; ++dr) {
-                for (int dc = -1; dc <= 1; ++dc) {
-                    const float z = tz[(r + dr) * dm.cols + c + dc];
-                    if (!std::isnan(z)) sum += z, ++k;
+                const float* row = &tz[(r + dr) * cols + c - 1];
+                for (int dc = 0; dc < 3; ++dc) {
+                    if (!std::isnan(row[dc])) sum += row[dc], ++k;
                 }
             }
-            if (k >= 5) filled[r * dm.cols + c] = sum / k;
+            if (k >= 5) filled[r * cols + c] = sum / k;
         }
     }
 
@@ -91,19 +97,29 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
     dm.dz.assign(n, kNaN);
     dm.cells.assign(n, DisparityMap::Cell::kNeither);
     double ss = 0.0;
-    for (int r = 0; r < dm.rows; ++r) {
-        for (int c = 0; c < dm.cols; ++c) {
-            const std::size_t i = static_cast<std::size_t>(r) * dm.cols + c;
-            const int w = cluster.windowIndex(dm.row0 + r, dm.col0 + c);
-            bool has_c = w >= 0 && cluster.valid(w);
+    for (int r = 0; r < rows; ++r) {
+        // The cluster window's part of this row: columns [c_lo, c_hi) of the map.
+        const int wr = dm.row0 + r - cluster.row0;
+        const bool in_window = wr >= 0 && wr < cluster.rows;
+        const int c_lo = in_window ? std::clamp(cluster.col0 - dm.col0, 0, cols) : cols;
+        const int c_hi = in_window ? std::clamp(cluster.col0 + cluster.cols - dm.col0, c_lo, cols)
+                                   : cols;
+        const Eigen::Vector3f* window_row =
+            in_window ? &cluster.points[static_cast<std::size_t>(wr) * cluster.cols] : nullptr;
+        const int sr = dm.row0 + r;
+        const bool scene_row = joins && sr >= 0 && sr < scene->rows();
+        for (int c = 0; c < cols; ++c) {
+            const std::size_t i = static_cast<std::size_t>(r) * cols + c;
+            float z_c = kNaN;
+            if (c >= c_lo && c < c_hi) z_c = window_row[dm.col0 + c - cluster.col0].z();
+            bool has_c = !std::isnan(z_c);
             const bool has_t = !std::isnan(filled[i]);
-            float z_c = has_c ? cluster.points[w].z() : kNaN;
-            if (!has_c && has_t && joins) {
+            if (!has_c && has_t && scene_row) {
                 // The rest of a part that segmentation split at a wall (a step
                 // higher than d_ThE): a scene surface where the template
                 // predicts one, at its height, is the part, not missing.
-                const int sr = dm.row0 + r, sc = dm.col0 + c;
-                if (sr >= 0 && sc >= 0 && sr < scene->rows() && sc < scene->cols()) {
+                const int sc = dm.col0 + c;
+                if (sc >= 0 && sc < scene->cols()) {
                     const Point3f& q = scene->at(sr, sc);
                     if (q.valid() && std::abs(filled[i] - q.z) <= join_mm) {
                         has_c = true;
