@@ -1,7 +1,6 @@
 #include "segmentation/clustering.h"
 
 #include <algorithm>
-#include <limits>
 
 #include "core/scratch.h"
 #include "segmentation/grid_bounds.h"
@@ -58,30 +57,14 @@ void gatherMembers(const RangeMap& map, const CellIndices& cells, Members* m) {
 }
 
 // Window radii (grid_bounds.h): a member of column c' with |c' - c| > rc[c] is
-// >= d/sx away in x alone, and likewise for rows. The column and row ranges are
-// taken over the members in row-major order, as gridBounds takes them over the
-// mask, so the radii are the same.
-void windowRadii(const Members& m, const ClusteringParams& params, std::vector<int>* rc,
+// >= d/sx away in x alone, and likewise for rows.
+void windowRadii(const GridBounds& bounds, const ClusteringParams& params, std::vector<int>* rc,
                  std::vector<int>* rr) {
-    constexpr float kInf = std::numeric_limits<float>::infinity();
-    std::vector<float> col_lo(m.cols, kInf), col_hi(m.cols, -kInf);
-    std::vector<float> row_lo(m.rows, kInf), row_hi(m.rows, -kInf);
-    for (int r = 0; r < m.rows; ++r) {
-        for (int i = m.begin[r]; i < m.begin[r + 1]; ++i) {
-            const Point3f& p = m.point[i];
-            col_lo[m.col[i]] = std::min(col_lo[m.col[i]], p.x);
-            col_hi[m.col[i]] = std::max(col_hi[m.col[i]], p.x);
-            row_lo[r] = std::min(row_lo[r], p.y);
-            row_hi[r] = std::max(row_hi[r], p.y);
-        }
-    }
-    const AxisBound x(std::move(col_lo), std::move(col_hi));
-    const AxisBound y(std::move(row_lo), std::move(row_hi));
     const float d = static_cast<float>(params.distance_mm);
-    rc->resize(m.cols);
-    rr->resize(m.rows);
-    for (int c = 0; c < m.cols; ++c) (*rc)[c] = x.radiusFor(c, d / params.scale_x);
-    for (int r = 0; r < m.rows; ++r) (*rr)[r] = y.radiusFor(r, d / params.scale_y);
+    rc->resize(bounds.x.size());
+    rr->resize(bounds.y.size());
+    for (int c = 0; c < bounds.x.size(); ++c) (*rc)[c] = bounds.x.radiusFor(c, d / params.scale_x);
+    for (int r = 0; r < bounds.y.size(); ++r) (*rr)[r] = bounds.y.radiusFor(r, d / params.scale_y);
 }
 
 // The clustering distance test with the scales converted to float once per call:
@@ -215,10 +198,11 @@ void joinWindows(WindowSearch& s, const std::vector<int>& rc, const std::vector<
 }
 
 // Union-find root of every member (the smallest member of its component).
-std::vector<int32_t>& memberRoots(const Members& m, const ClusteringParams& params) {
+std::vector<int32_t>& memberRoots(const RangeMap& map, const CellIndices& cells, const Members& m,
+                                  const ClusteringParams& params) {
     thread_local std::vector<int32_t> parent, label, next;
     thread_local std::vector<int> rc, rr;
-    windowRadii(m, params, &rc, &rr);
+    windowRadii(gridBounds(map, cells), params, &rc, &rr);
     const Metric metric(params);
     UnionFind uf(parent, m.size());
     joinNeighbours(m, metric, uf);
@@ -238,7 +222,7 @@ std::vector<int32_t>& componentLabels(const RangeMap& map, const CellIndices& ce
     thread_local Members members;
     thread_local std::vector<int32_t> label;
     gatherMembers(map, cells, &members);
-    const std::vector<int32_t>& root = memberRoots(members, params);
+    const std::vector<int32_t>& root = memberRoots(map, cells, members, params);
     scratch(label, map.size(), int32_t{-1});
     for (int a = 0; a < members.size(); ++a) label[members.cell[a]] = members.cell[root[a]];
     return label;
@@ -250,7 +234,7 @@ Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
     thread_local Members members;
     gatherMembers(map, cells, &members);
     // Rewritten in place below (root slots).
-    std::vector<int32_t>& root = memberRoots(members, params);
+    std::vector<int32_t>& root = memberRoots(map, cells, members, params);
     // Roots are each component's smallest member, and members are in row-major
     // order, so visiting them in order meets every root before the rest of its
     // component; the root's slot then stores the component number, encoded as

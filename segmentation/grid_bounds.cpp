@@ -45,52 +45,19 @@ int AxisBound::radiusFor(int i, float d) const {
     return radius;
 }
 
-GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member) {
-    const int rows = map.rows(), cols = map.cols();
-    std::vector<float> col_lo(cols, kInf), col_hi(cols, -kInf);
-    std::vector<float> row_lo(rows, kInf), row_hi(rows, -kInf);
-    for (int r = 0; r < rows; ++r) {
-        const Point3f* p = &map.cells()[static_cast<std::size_t>(r) * cols];
-        const uint8_t* m = &member[static_cast<std::size_t>(r) * cols];
-        float rlo = kInf, rhi = -kInf;
-        for (int c = 0; c < cols; ++c) {
-            if (!m[c]) continue;
-            col_lo[c] = std::min(col_lo[c], p[c].x);
-            col_hi[c] = std::max(col_hi[c], p[c].x);
-            rlo = std::min(rlo, p[c].y);
-            rhi = std::max(rhi, p[c].y);
-        }
-        row_lo[r] = rlo;
-        row_hi[r] = rhi;
-    }
-    return {AxisBound(std::move(col_lo), std::move(col_hi)),
-            AxisBound(std::move(row_lo), std::move(row_hi))};
-}
-
 GridBounds gridBounds(const RangeMap& map, const CellIndices& cells) {
     std::vector<float> col_lo(map.cols(), kInf), col_hi(map.cols(), -kInf);
     std::vector<float> row_lo(map.rows(), kInf), row_hi(map.rows(), -kInf);
-    for (CellIndex i : cells) {
-        const Point3f& p = map[i];
-        const int r = map.rowOf(i), c = map.colOf(i);
-        col_lo[c] = std::min(col_lo[c], p.x);
-        col_hi[c] = std::max(col_hi[c], p.x);
-        row_lo[r] = std::min(row_lo[r], p.y);
-        row_hi[r] = std::max(row_hi[r], p.y);
-    }
+    forEachRowCol(cells, 0, static_cast<CellIndex>(cells.size()), map.cols(),
+                  [&](CellIndex i, int r, int c) {
+                      const Point3f& p = map[i];
+                      col_lo[c] = std::min(col_lo[c], p.x);
+                      col_hi[c] = std::max(col_hi[c], p.x);
+                      row_lo[r] = std::min(row_lo[r], p.y);
+                      row_hi[r] = std::max(row_hi[r], p.y);
+                  });
     return {AxisBound(std::move(col_lo), std::move(col_hi)),
             AxisBound(std::move(row_lo), std::move(row_hi))};
-}
-
-void cellMask(const RangeMap& map, const CellIndices& cells, std::vector<uint8_t>* mask) {
-    mask->assign(map.size(), 0);
-    for (CellIndex i : cells) (*mask)[i] = 1;
-}
-
-std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells) {
-    std::vector<uint8_t> mask;
-    cellMask(map, cells, &mask);
-    return mask;
 }
 
 }  // namespace pickcell

@@ -56,14 +56,7 @@ struct GridBounds {
     AxisBound y;  // over rows
 };
 
-// Bounds of the cells of `member` (a mask over the map, 1 = in the set).
-GridBounds gridBounds(const RangeMap& map, const std::vector<uint8_t>& member);
-// The same from the list of the set's cells (no pass over the whole map).
+// Bounds of the set of `cells` (any order).
 GridBounds gridBounds(const RangeMap& map, const CellIndices& cells);
-
-// 1 for every listed cell, 0 elsewhere; size map.size().
-std::vector<uint8_t> cellMask(const RangeMap& map, const CellIndices& cells);
-// The same into *mask, whose memory is reused (see core/scratch.h).
-void cellMask(const RangeMap& map, const CellIndices& cells, std::vector<uint8_t>* mask);
 
 }  // namespace pickcell

@@ -21,7 +21,7 @@ TEST_P(GridBoundsTest, NeverExceedsTrueGap) {
     spec.seed = 7;
     const RangeMap map = test::randomGrid(spec);
     const CellIndices cells = validCells(map);
-    const GridBounds b = gridBounds(map, cellMask(map, cells));
+    const GridBounds b = gridBounds(map, cells);
     for (CellIndex q : cells) {
         const int r = map.rowOf(q), c = map.colOf(q);
         for (int radius = 0; radius < 6; ++radius) {
@@ -55,7 +55,7 @@ INSTANTIATE_TEST_SUITE_P(Orientation, GridBoundsTest, ::testing::Values(false, t
 
 TEST(GridBounds, EmptySetHasInfiniteBounds) {
     const RangeMap map(4, 5);
-    const GridBounds b = gridBounds(map, std::vector<uint8_t>(map.size(), 0));
+    const GridBounds b = gridBounds(map, CellIndices{});
     EXPECT_TRUE(std::isinf(b.x.outside(2, 0.0f, 0)));
     EXPECT_EQ(b.y.radiusFor(1, 1.0f), 0);
 }
