@@ -3,8 +3,5 @@ add_library(pickcell_segmentation
     selection.cpp statistical_filter.cpp)
 target_link_libraries(pickcell_segmentation PUBLIC pickcell_core PRIVATE yaml-cpp TBB::tbb)
 # The filter's square roots are of squared distances (never negative): without
-# errno handling they compile to one instruction and vectorise. Its eight-float
-# lane vectors (lanes.h) live inside this file only, so GCC's note that their
-# calling convention differs with AVX (-Wpsabi) does not apply.
-set_source_files_properties(statistical_filter.cpp PROPERTIES COMPILE_OPTIONS
-    "-fno-math-errno;-Wno-psabi")
+# errno handling they compile to one instruction and vectorise.
+set_source_files_properties(statistical_filter.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
