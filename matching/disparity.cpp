@@ -141,6 +141,14 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
             }
         }
     }
+    // A pose far off can make a footprint of up to kMaxCells: its rasters are
+    // not kept for the thread's life.
+    constexpr std::size_t kKeptCells = std::size_t{1} << 21;
+    if (n > kKeptCells) {
+        std::vector<float>().swap(tz);
+        std::vector<float>().swap(filled);
+        std::vector<Projected>().swap(proj);
+    }
     const double denominator = static_cast<double>(n) - dm.n_nan;  // W*H - N_NaN = N_A + N_Inf
     dm.overlap_percent = denominator > 0 ? 100.0 * (1.0 - dm.n_inf / denominator) : 0.0;  // (3)
     if (dm.n_valid > 0) dm.error_mm = std::sqrt(ss / dm.n_valid);                         // (4)

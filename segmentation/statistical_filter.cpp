@@ -121,8 +121,9 @@ class WindowSearch {
                 wr_ = std::max(wr_, radius(bounds_.y, r, q.y, t.value, wr_));
                 continue;
             }
-            // Every cell within `limit` is inside the window: fewer than k exist.
-            if (bound > limit_) return kInf;
+            // Every cell within `limit` is inside the window (or every cell of
+            // the set is: an unbounded limit): fewer than k exist.
+            if (bound > limit_ || std::isinf(bound)) return kInf;
             if (bx <= by) {
                 wc_ = std::min(2 * wc_, cols);
             } else {

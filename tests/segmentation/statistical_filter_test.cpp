@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "test_maps.h"
@@ -64,6 +65,19 @@ TEST_P(KnnTest, MatchesBruteForce) {
     EXPECT_EQ(nd.isolated, isolated);
     // The windows stay local: a bounded number of candidates per point for a given k.
     EXPECT_LT(nd.candidates, static_cast<long long>(cells.size()) * (6 * k + 60));
+}
+
+// Fewer cells than k + 1 and no search limit: every cell is isolated (the
+// window covers the whole set and can grow no further).
+TEST(Knn, FewerPointsThanNeighboursWithoutLimit) {
+    RangeMap map(3, 4);
+    for (int c = 0; c < 3; ++c) map.at(1, c) = {0.2f * c, 0.1f, 1.0f};
+    const NeighbourDistances nd =
+        meanNeighbourDistances(map, validCells(map), 5, std::numeric_limits<double>::infinity());
+    ASSERT_TRUE(nd.ok);
+    ASSERT_EQ(nd.d_mean.size(), 3u);
+    for (float d : nd.d_mean) EXPECT_TRUE(std::isinf(d));
+    EXPECT_EQ(nd.isolated, 3);
 }
 
 // The cells run in fixed chunks of 4 096, so a map of several chunks gives
