@@ -145,8 +145,8 @@ inline Above above(const float* d, std::size_t n, float v) {
 }
 
 // Sum of sqrt(entry) over the entries < v, in double. The roots are floats
-// (24-bit significands); while the nonzero ones span less than ~2^24 in
-// magnitude (neighbour distances of one window do, short of points 1e-7 apart),
+// (24-bit significands); while the nonzero ones span less than 2^20 in
+// magnitude (neighbour distances of one window do, short of points 1e-6 apart),
 // a double sum of a few hundred of them is exact, so it does not depend on the
 // order of the entries.
 inline double rootSumBelow(const float* d, std::size_t n, float v) {
