@@ -67,22 +67,13 @@ void windowRadii(const GridBounds& bounds, const ClusteringParams& params, std::
     for (int r = 0; r < bounds.y.size(); ++r) (*rr)[r] = bounds.y.radiusFor(r, d / params.scale_y);
 }
 
-// The clustering distance test with the scales converted to float once per call:
-// the operations of clusterDistance2 in the same order, so the same results.
+// The clustering distance test, its scales and d_ThE² converted once per call.
 struct Metric {
-    float sx, sy, sz;
+    ClusterScales scales;
     float d2;  // d_ThE²
     explicit Metric(const ClusteringParams& p)
-        : sx(static_cast<float>(p.scale_x)),
-          sy(static_cast<float>(p.scale_y)),
-          sz(static_cast<float>(p.scale_z)),
-          d2(static_cast<float>(p.distance_mm) * static_cast<float>(p.distance_mm)) {}
-    bool close(const Point3f& a, const Point3f& b) const {
-        const float dx = sx * (a.x - b.x);
-        const float dy = sy * (a.y - b.y);
-        const float dz = sz * (a.z - b.z);
-        return dx * dx + dy * dy + dz * dz < d2;
-    }
+        : scales(p), d2(static_cast<float>(p.distance_mm) * static_cast<float>(p.distance_mm)) {}
+    bool close(const Point3f& a, const Point3f& b) const { return scales.distance2(a, b) < d2; }
 };
 
 // The state of the window search (pass 2) over the members.

@@ -29,12 +29,26 @@ struct Clustering {
 Clustering euclideanClusters(const RangeMap& map, const CellIndices& cells,
                              const ClusteringParams& params);
 
+// The g-RBNN scales as floats, converted once: a loop over many pairs then
+// does not convert them per pair.
+struct ClusterScales {
+    float x, y, z;
+    explicit ClusterScales(const ClusteringParams& p)
+        : x(static_cast<float>(p.scale_x)),
+          y(static_cast<float>(p.scale_y)),
+          z(static_cast<float>(p.scale_z)) {}
+    // g-RBNN distance² between two points.
+    float distance2(const Point3f& a, const Point3f& b) const {
+        const float dx = x * (a.x - b.x);
+        const float dy = y * (a.y - b.y);
+        const float dz = z * (a.z - b.z);
+        return dx * dx + dy * dy + dz * dz;
+    }
+};
+
 // g-RBNN distance² between two points.
 inline float clusterDistance2(const Point3f& a, const Point3f& b, const ClusteringParams& p) {
-    const float dx = static_cast<float>(p.scale_x) * (a.x - b.x);
-    const float dy = static_cast<float>(p.scale_y) * (a.y - b.y);
-    const float dz = static_cast<float>(p.scale_z) * (a.z - b.z);
-    return dx * dx + dy * dy + dz * dz;
+    return ClusterScales(p).distance2(a, b);
 }
 
 // Connected components of `cells` under the clustering distance as union-find
