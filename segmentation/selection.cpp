@@ -2,35 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <functional>
 
 #include "core/scratch.h"
 
 namespace pickcell {
 namespace {
 
-// A cluster's bounding box, and whether its cells are in row-major order.
-struct Extent {
-    CellBox box;
-    bool sorted = true;
-};
-
-Extent extentOf(const CellIndices& cells, int cols) {
-    Extent e;
-    if (cells.empty()) return e;
-    CellBox& b = e.box;
-    b.row_min = b.col_min = std::numeric_limits<int>::max();
-    b.row_max = b.col_max = std::numeric_limits<int>::min();
-    CellIndex previous = std::numeric_limits<CellIndex>::min();
-    forEachRowCol(cells, 0, static_cast<CellIndex>(cells.size()), cols, [&](CellIndex i, int r, int c) {
-        b.row_min = std::min(b.row_min, r);
-        b.row_max = std::max(b.row_max, r);
-        b.col_min = std::min(b.col_min, c);
-        b.col_max = std::max(b.col_max, c);
-        e.sorted = e.sorted && previous < i;
-        previous = i;
-    });
-    return e;
+// Cells strictly increasing (row-major, no duplicate): pointsInBox may then
+// search the box's rows.
+bool rowMajor(const CellIndices& cells) {
+    return std::adjacent_find(cells.begin(), cells.end(), std::greater_equal<CellIndex>()) ==
+           cells.end();
 }
 
 struct InBox {
@@ -209,9 +192,8 @@ Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& cl
     std::vector<CellBox> boxes(n);
     std::vector<uint8_t> sorted(n);
     for (int i = 0; i < n; ++i) {
-        const Extent e = extentOf(clusters[i], map.cols());
-        boxes[i] = e.box;
-        sorted[i] = e.sorted;
+        boxes[i] = boundingBox(map, clusters[i]);
+        sorted[i] = rowMajor(clusters[i]);
     }
     const bool by_contact = params.max_contact_gap_cells > 0;
     std::vector<std::pair<int, int>> touching;
