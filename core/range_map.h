@@ -6,6 +6,7 @@
 // reference frame GR (method.md §1); a cell the sensor did not see is NaN in
 // all three coordinates. A subset of the map (a cluster, the plate) is a set of
 // cell indices or a mask, never a copy of the points.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -99,6 +100,25 @@ void forEachRowCol(const CellIndices& cells, CellIndex begin, CellIndex end, int
             row_end = row_start + cols;
         }
         visit(i, r, i - row_start);
+    }
+}
+
+// Calls visit(v) for the grid 8-neighbours v of u inside the map, row by row.
+// Almost every cell is off the border: eight fixed offsets, no bound tests.
+template <class Visit>
+void forEachNeighbour8(CellIndex u, int rows, int cols, Visit&& visit) {
+    const int r = u / cols, c = u - r * cols;
+    if (r > 0 && r + 1 < rows && c > 0 && c + 1 < cols) {
+        const CellIndex up = u - cols, down = u + cols;
+        visit(up - 1), visit(up), visit(up + 1);
+        visit(u - 1), visit(u + 1);
+        visit(down - 1), visit(down), visit(down + 1);
+        return;
+    }
+    for (int r2 = std::max(0, r - 1); r2 <= std::min(rows - 1, r + 1); ++r2) {
+        for (int c2 = std::max(0, c - 1); c2 <= std::min(cols - 1, c + 1); ++c2) {
+            if (r2 != r || c2 != c) visit(r2 * cols + c2);
+        }
     }
 }
 

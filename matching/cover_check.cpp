@@ -11,15 +11,10 @@ namespace {
 bool onSurface(const RangeMap& scene, int row, int col) {
     const float z = scene.at(row, col).z;
     int near = 0;
-    for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-            const int r = row + dr, c = col + dc;
-            if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= scene.rows() || c >= scene.cols())
-                continue;
-            const Point3f& q = scene.at(r, c);
-            near += q.valid() && std::abs(q.z - z) <= 1.0f ? 1 : 0;
-        }
-    }
+    forEachNeighbour8(scene.index(row, col), scene.rows(), scene.cols(), [&](CellIndex i) {
+        const Point3f& q = scene[i];
+        near += q.valid() && std::abs(q.z - z) <= 1.0f ? 1 : 0;
+    });
     return near >= 3;
 }
 

@@ -14,25 +14,6 @@ constexpr int32_t kUnowned = -1;    // object cell no cluster holds yet
 constexpr int32_t kNotObject = -2;  // plate or missing: never joins, never owns
 constexpr int32_t kQueued = -3;     // unowned, already a candidate of the next step
 
-// Calls visit(v) for the grid 8-neighbours v of u inside the map, row by row.
-// Almost every cell is off the border: eight fixed offsets, no bound tests.
-template <class Visit>
-void forNeighbours(CellIndex u, int rows, int cols, Visit&& visit) {
-    const int r = u / cols, c = u - r * cols;
-    if (r > 0 && r + 1 < rows && c > 0 && c + 1 < cols) {
-        const CellIndex up = u - cols, down = u + cols;
-        visit(up - 1), visit(up), visit(up + 1);
-        visit(u - 1), visit(u + 1);
-        visit(down - 1), visit(down), visit(down + 1);
-        return;
-    }
-    for (int r2 = std::max(0, r - 1); r2 <= std::min(rows - 1, r + 1); ++r2) {
-        for (int c2 = std::max(0, c - 1); c2 <= std::min(cols - 1, c + 1); ++c2) {
-            if (r2 != r || c2 != c) visit(r2 * cols + c2);
-        }
-    }
-}
-
 // The cluster unowned cell u joins this step, or -1: among its owned neighbours
 // v with D(u, v) < d_ThE the smallest D, then the smallest cluster number.
 template <class Owner>
@@ -41,7 +22,7 @@ int32_t joiningOwner(const RangeMap& map, const std::vector<Owner>& owner, CellI
     float best = d2;
     int32_t best_owner = -1;
     const Point3f pu = map[u];
-    forNeighbours(u, map.rows(), map.cols(), [&](CellIndex v) {
+    forEachNeighbour8(u, map.rows(), map.cols(), [&](CellIndex v) {
         const int32_t o = owner[v];
         if (o < 0) return;
         const float dv = clusterDistance2(pu, map[v], metric);
@@ -112,7 +93,7 @@ void nextCandidates(const RangeMap& map, std::vector<Owner>& owner,
                     CellIndices& candidates) {
     candidates.clear();
     for (const auto& join : joins) {
-        forNeighbours(join.first, map.rows(), map.cols(), [&](CellIndex v) {
+        forEachNeighbour8(join.first, map.rows(), map.cols(), [&](CellIndex v) {
             if (owner[v] == kUnowned) {
                 owner[v] = kQueued;
                 candidates.push_back(v);
