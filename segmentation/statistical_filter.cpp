@@ -110,7 +110,7 @@ class WindowSearch {
                 // The k + 1 smallest: those below t and t as often as needed.
                 const double sum = lanes::rootSumBelow(d, n, t.value) +
                                    static_cast<double>(k1_ - t.below) * std::sqrt(t.value);
-                resize(r, c, q, t.value);
+                sizeWindow(r, c, q, t.value);
                 split2_ = t.value;
                 return static_cast<float>(sum / static_cast<double>(k1_ - 1));
             }
@@ -140,7 +140,7 @@ class WindowSearch {
     // cost, never the result, so they are kept while t2 stays within
     // [0.8, 1] of the value they were sized for on this row (the next cell,
     // one column on, most likely needs the same).
-    void resize(int r, int c, const Point3f& q, float t2) {
+    void sizeWindow(int r, int c, const Point3f& q, float t2) {
         if (r == sized_row_ && t2 <= sized2_ && t2 >= 0.8f * sized2_) return;
         wc_ = radius(bounds_.x, c, q.x, t2, wc_);
         wr_ = radius(bounds_.y, r, q.y, t2, wr_);
