@@ -142,6 +142,10 @@ matching:
   join_fragments: true
   # share of each piece the joined match must explain (within cover_margin_mm) ([0, 100] %)
   fragment_explained_percent: 90
+  # match an unidentified cluster together with each unidentified cluster it touches, as one part if its template explains both, picked only in the clear (true | false)
+  join_neighbours: true
+  # clusters this many cells without data apart still touch (join_neighbours) ([0, 1000] cells)
+  neighbour_gap_cells: 170
   # also match the clusters segmentation judged occluded; pick one only if its aligned silhouette is in the clear (true | false)
   review_occluded: true
   # a joined or reviewed part is picked only if no surface higher than its outline lies this close to it ([0, 100] cells)

@@ -70,7 +70,8 @@ std::unordered_map<CellIndex, double> templateTop(
 }
 
 double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                        double up, const CellIndices& cells, double margin_mm) {
+                        double up, const CellIndices& cells, double margin_mm,
+                        const std::unordered_map<CellIndex, double>* silhouette_top) {
     if (cells.empty()) return 0.0;
     const int cols = scene.cols();
     std::size_t explained = 0;
@@ -81,13 +82,15 @@ double explainedPercent(const RangeMap& scene, const std::unordered_map<CellInde
         const CellIndex around[5] = {i, row > 0 ? i - cols : i,
                                      row + 1 < scene.rows() ? i + cols : i, col > 0 ? i - 1 : i,
                                      col + 1 < cols ? i + 1 : i};
-        for (CellIndex n : around) {
-            const auto it = top.find(n);
-            if (it != top.end() && std::abs(up * s.z - it->second) <= margin_mm) {
-                ++explained;
-                break;
+        auto near = [&](const std::unordered_map<CellIndex, double>& surface) {
+            for (CellIndex n : around) {
+                const auto it = surface.find(n);
+                if (it != surface.end() && std::abs(up * s.z - it->second) <= margin_mm)
+                    return true;
             }
-        }
+            return false;
+        };
+        if (near(top) || (silhouette_top && near(*silhouette_top))) ++explained;
     }
     return 100.0 * static_cast<double>(explained) / static_cast<double>(cells.size());
 }

@@ -45,9 +45,13 @@ std::unordered_map<CellIndex, double> templateTop(
 
 // Share (%) of `cells` that the aligned template explains: the cell, or one of
 // its 4-neighbours (footprint sampling leaves holes), is in the footprint with
-// the scene's z within margin_mm of the template's top there.
+// the scene's z within margin_mm of the template's top there, or of the
+// silhouette's top (templateTop of Template::silhouette, when given: the
+// part's whole top surface, which the scan shows only where its own shadow
+// and viewing angle let it; the scene shows the part from another yaw).
 double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                        double up, const CellIndices& cells, double margin_mm);
+                        double up, const CellIndices& cells, double margin_mm,
+                        const std::unordered_map<CellIndex, double>* silhouette_top = nullptr);
 
 // template_points in the template frame; T_world_part places them in the scene.
 // With the part's silhouette (Template::silhouette, same frame), cover is

@@ -14,6 +14,7 @@
 #include "matching/align.h"
 #include "matching/cluster_view.h"
 #include "matching/cover_check.h"
+#include "matching/piece_contacts.h"
 #include "matching/pose.h"
 
 namespace pickcell {
@@ -132,10 +133,26 @@ ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Ali
     return m;
 }
 
+// The aligned winner's top surfaces per footprint cell (templateTop): of
+// its scanned points, and of its silhouette (empty if the template has none).
+struct WinnerTop {
+    std::unordered_map<CellIndex, double> scanned, silhouette;
+};
+
+WinnerTop winnerTop(const RangeMap& scene, const GridProjection& projection,
+                    const PreparedTemplate& p, const Eigen::Isometry3d& T_world_part) {
+    WinnerTop w;
+    w.scanned = templateTop(scene, projection, p.points, T_world_part);
+    if (!p.silhouette.empty())
+        w.silhouette = templateTop(scene, projection, p.silhouette, T_world_part);
+    return w;
+}
+
 // True if the aligned winner explains enough of `cells` (cover_check.h).
-bool explains(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
-              const CellIndices& cells, const MatchingParams& params) {
-    return explainedPercent(scene, top, up, cells, params.cover_margin_mm) >=
+bool explains(const RangeMap& scene, const WinnerTop& top, double up, const CellIndices& cells,
+              const MatchingParams& params) {
+    return explainedPercent(scene, top.scanned, up, cells, params.cover_margin_mm,
+                            top.silhouette.empty() ? nullptr : &top.silhouette) >=
            params.fragment_explained_percent;
 }
 
@@ -150,10 +167,11 @@ CellBox footprintBox(const RangeMap& scene, const std::unordered_map<CellIndex, 
 // An unselected cluster, not one of `own_fragments`, that the aligned winner
 // explains: a piece of the part that segmentation found under another
 // cluster. -1 if none.
-int hiddenPiece(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
+int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
                 const UnselectedClusters& unselected, const std::vector<CellBox>& unselected_box,
                 const std::vector<int>& own_fragments, const MatchingParams& params) {
-    const CellBox reach = footprintBox(scene, top);
+    const CellBox reach =
+        footprintBox(scene, top.silhouette.empty() ? top.scanned : top.silhouette);
     for (int h = 0; h < static_cast<int>(unselected.cells.size()); ++h) {
         const bool own =
             std::find(own_fragments.begin(), own_fragments.end(), h) != own_fragments.end();
@@ -273,15 +291,20 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     const int nu = static_cast<int>(unions.size());
     const int nr = params.review_occluded ? static_cast<int>(unselected.cells.size()) : 0;
     const int nv = nc + nu + nr;
+    // Last (join_neighbours), the unions of unidentified touching pieces.
+    std::vector<CellIndices> neighbour_unions;
     auto cellsOf = [&](int v) -> const CellIndices& {
-        return v < nc ? clusters[v] : v < nc + nu ? unions[v - nc] : unselected.cells[v - nc - nu];
+        return v < nc        ? clusters[v]
+               : v < nc + nu ? unions[v - nc]
+               : v < nv      ? unselected.cells[v - nc - nu]
+                             : neighbour_unions[v - nv];
     };
     std::vector<PreparedTemplate> prepared(nt);
     std::vector<ClusterView> views(nv);
     std::vector<Alignment> pairs(static_cast<std::size_t>(nt) * nv);
 
     std::vector<int> own_crowding(nr, 0);
-    auto skipped = [&](int v) { return v >= nc + nu && own_crowding[v - nc - nu] > 0; };
+    auto skipped = [&](int v) { return v >= nc + nu && v < nv && own_crowding[v - nc - nu] > 0; };
 
     tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
     arena.execute([&] {
@@ -305,9 +328,12 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
                                             params.clearance_cells, params.cover_margin_mm);
         });
+    });
+    // Every template on views [v0, v1).
+    auto alignViews = [&](int v0, int v1) {
         // Without the check there is no bound to use: every pair at once.
         if (params.fine_check_ef_margin_mm <= 0.0 || params.fine_check_round <= 0 || nt < 2) {
-            tbb::parallel_for(0, nt * nv, [&](int i) {
+            tbb::parallel_for(v0 * nt, v1 * nt, [&](int i) {
                 if (!skipped(i / nt))
                     pairs[i] = alignTemplate(prepared[i % nt], views[i / nt], params);
             });
@@ -318,7 +344,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         // in parallel (nested: idle workers take them from other views, no
         // barrier). The bound depends on the view's first pair only, so the
         // result does not depend on the thread count.
-        tbb::parallel_for(0, nv, [&](int v) {
+        tbb::parallel_for(v0, v1, [&](int v) {
             if (skipped(v)) return;
             const std::vector<int> order = byAreaGap(views[v], prepared);
             Alignment* row = &pairs[static_cast<std::size_t>(v) * nt];
@@ -331,7 +357,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 row[order[k]] = alignTemplate(prepared[order[k]], views[v], params, bound);
             });
         });
-    });
+    };
+    arena.execute([&] { alignViews(0, nv); });
 
     // Each cluster's decision (its view, winner, cover and edge tests) on the
     // pool; then, in cluster order, one pick per part.
@@ -342,7 +369,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // clear rule if m overrules segmentation, else the crowding check if
     // crowding_check is all.
     auto judge = [&](ClusterMatch& m, int v, int cluster,
-                     const std::unordered_map<CellIndex, double>& top, double up,
+                     const WinnerTop& top, double up,
                      const std::vector<int>& own_pieces, bool overrules) {
         const int t = m.pick.template_index;
         m.hidden_piece =
@@ -363,17 +390,16 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             m.reason = "at the edge of the scan: the part may be cut";
         }
     };
+    // The winner's top surface per footprint cell, for the piece tests.
+    auto topOf = [&](const ClusterMatch& w, int view) {
+        const int t = w.pick.template_index;
+        return winnerTop(scene, views[view].projection, prepared[t], w.scores[t].T_world_part);
+    };
     auto decide = [&](int c) {
         ClusterMatch& m = out.clusters[c];
         int v = c;
-        // The winner's top surface per footprint cell, for the piece tests.
-        auto topOf = [&](const ClusterMatch& w, int view) {
-            const int t = w.pick.template_index;
-            return templateTop(scene, views[view].projection, prepared[t].points,
-                               w.scores[t].T_world_part);
-        };
         const double up = views[c].projection.towardSensor();
-        std::unordered_map<CellIndex, double> top;
+        WinnerTop top;
         if (union_view[c] >= 0) {
             const int u = union_view[c];
             ClusterMatch joined =
@@ -421,7 +447,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         if (!m.assigned) return;
         const int t = m.pick.template_index;
         judge(m, v, -1,
-              templateTop(scene, views[v].projection, prepared[t].points, m.scores[t].T_world_part),
+              winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part),
               views[v].projection.towardSensor(), {h}, true);
         if (!m.covered && !m.at_edge)
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
@@ -430,6 +456,139 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         tbb::parallel_for(0, nc, decide);
         tbb::parallel_for(0, nr, review);
     });
+    if (params.join_neighbours) {
+        // Unidentified pieces of one part in no occlusion relation: each
+        // unidentified selected cluster with each unidentified cluster it
+        // touches. Piece ids: k < nc the selected cluster k, nc + h the
+        // unselected cluster h.
+        std::vector<uint8_t> held(unselected.cells.size(), 0);  // a match's piece already
+        for (int c = 0; c < nc; ++c) {
+            const ClusterMatch& m = out.clusters[c];
+            if (m.hidden_piece >= 0) held[m.hidden_piece] = 1;
+            if (m.joined_fragments)
+                for (int f : fragments_of[c]) held[f] = 1;
+        }
+        for (int h = 0; h < nr; ++h) held[h] = held[h] || reviewed[h].assigned;
+        std::vector<uint8_t> want(nc, 0);
+        for (int c = 0; c < nc; ++c) want[c] = !out.clusters[c].assigned && views[c].ok;
+        const std::vector<std::vector<int>> touching =
+            touchingPieces(scene, clusters, unselected.cells, want, params.neighbour_gap_cells);
+        auto pieceCells = [&](int id) -> const CellIndices& {
+            return id < nc ? clusters[id] : unselected.cells[id - nc];
+        };
+        // Per anchor: each touching piece alone, and all of them at once if
+        // more than one (a knob's head and foot beside the anchor).
+        struct Join {
+            int anchor;
+            std::vector<int> pieces;
+        };
+        std::vector<Join> joins;
+        auto add = [&](int c, std::vector<int> pieces) {
+            std::vector<const CellIndices*> cells = {&clusters[c]};
+            for (int id : pieces) cells.push_back(&pieceCells(id));
+            neighbour_unions.push_back(cellUnion(cells));
+            joins.push_back({c, std::move(pieces)});
+        };
+        for (int c = 0; c < nc; ++c) {
+            std::vector<int> eligible;
+            for (int id : touching[c]) {
+                if (id < nc && !want[id]) continue;  // identified
+                if (id >= nc && held[id - nc]) continue;
+                eligible.push_back(id);
+                // A pair of anchors is joined once, from the lower one.
+                if (id < c && std::binary_search(touching[id].begin(), touching[id].end(), c))
+                    continue;
+                add(c, {id});
+            }
+            if (eligible.size() > 1) add(c, eligible);
+        }
+        const int nj = static_cast<int>(joins.size());
+        views.resize(nv + nj);
+        pairs.resize(static_cast<std::size_t>(nt) * (nv + nj));
+        std::vector<ClusterMatch> joined(nj);
+        std::vector<WinnerTop> joined_top(nj);
+        std::vector<uint8_t> both(nj, 0);  // the winner explains both pieces
+        arena.execute([&] {
+            tbb::parallel_for(nv, nv + nj, [&](int v) {
+                views[v] = makeClusterView(scene, cellsOf(v), params);
+            });
+            alignViews(nv, nv + nj);
+            tbb::parallel_for(0, nj, [&](int j) {
+                const int v = nv + j;
+                joined[j] = scoreView(scene, views[v], &pairs[static_cast<std::size_t>(v) * nt],
+                                      prepared, templates, params);
+                if (!joined[j].assigned) return;
+                joined_top[j] = topOf(joined[j], v);
+                const double up = views[v].projection.towardSensor();
+                both[j] = explains(scene, joined_top[j], up, clusters[joins[j].anchor], params) &&
+                          std::all_of(joins[j].pieces.begin(), joins[j].pieces.end(), [&](int id) {
+                              return explains(scene, joined_top[j], up, pieceCells(id), params);
+                          });
+            });
+        });
+        // Per anchor in order, its union of most pieces, then lowest EF; each
+        // piece joins one part.
+        std::vector<int> order(nj);
+        std::iota(order.begin(), order.end(), 0);
+        auto ef = [&](int j) { return joined[j].scores[joined[j].pick.template_index].error_mm; };
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+            if (joins[a].anchor != joins[b].anchor) return joins[a].anchor < joins[b].anchor;
+            if (both[a] != both[b]) return both[a] > both[b];
+            if (joins[a].pieces.size() != joins[b].pieces.size())
+                return joins[a].pieces.size() > joins[b].pieces.size();
+            return both[a] && ef(a) < ef(b);
+        });
+        std::vector<uint8_t> used(static_cast<std::size_t>(nc) + unselected.cells.size(), 0);
+        for (int j : order) {
+            const int c = joins[j].anchor;
+            const std::vector<int>& pieces = joins[j].pieces;
+            if (!both[j] || used[c] ||
+                std::any_of(pieces.begin(), pieces.end(), [&](int id) { return used[id]; }))
+                continue;
+            used[c] = 1;
+            ClusterMatch& m = out.clusters[c];
+            m = std::move(joined[j]);
+            m.joined_neighbours = true;
+            std::vector<int> own;
+            for (int id : pieces) {
+                used[id] = 1;
+                if (id < nc) {
+                    m.joined_clusters.push_back(id);
+                    out.clusters[id].piece_of = c;
+                    out.clusters[id].reason =
+                        "a piece of the part matched with cluster " + std::to_string(c);
+                } else {
+                    m.joined_unselected.push_back(id - nc);
+                    own.push_back(id - nc);
+                }
+            }
+            chosen_view[c] = nv + j;
+            judge(m, nv + j, c, joined_top[j], views[nv + j].projection.towardSensor(), own, true);
+        }
+        // Last, an unidentified cluster that an identified match's winner
+        // explains is a piece of that part.
+        std::vector<WinnerTop> tops(nc);
+        std::vector<uint8_t> have_top(nc, 0);
+        for (int s = 0; s < nc; ++s) {
+            if (out.clusters[s].assigned || out.clusters[s].piece_of >= 0) continue;
+            for (int c = 0; c < nc; ++c) {
+                ClusterMatch& m = out.clusters[c];
+                if (c == s || !m.assigned) continue;
+                if (!have_top[c]) {
+                    tops[c] = topOf(m, chosen_view[c]);
+                    have_top[c] = 1;
+                }
+                const double up = views[chosen_view[c]].projection.towardSensor();
+                if (!explains(scene, tops[c], up, clusters[s], params))
+                    continue;
+                m.joined_clusters.push_back(s);
+                out.clusters[s].piece_of = c;
+                out.clusters[s].reason =
+                    "a piece of the part matched with cluster " + std::to_string(c);
+                break;
+            }
+        }
+    }
     // A reviewed cluster that a selected match took as a fragment or found to
     // be a hidden piece of its part is that part's, not one of its own.
     std::vector<bool> taken(nr, false);
@@ -438,6 +597,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         if (m.hidden_piece >= 0) taken[m.hidden_piece] = true;
         if (m.joined_fragments)
             for (int f : fragments_of[c]) taken[f] = true;
+        for (int h : m.joined_unselected) taken[h] = true;
     }
     for (int h = 0; h < nr; ++h) {
         ClusterMatch& m = reviewed[h];
@@ -478,7 +638,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
     });
     out.alignments =
-        nt * (nv - static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
+        nt * (static_cast<int>(views.size()) - static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
                                                   [](int n) { return n > 0; })));
     out.ok = true;
     out.message =

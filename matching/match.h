@@ -60,6 +60,15 @@ struct ClusterMatch {
     // template explains although it is no piece of this match: a piece of the
     // part under another cluster, so the part is covered. -1 if none.
     int hidden_piece = -1;
+    // Pieces of the part beyond fragments (MatchingParams::join_neighbours):
+    // other input clusters and unselected clusters (UnselectedClusters::cells
+    // index) this match took as pieces of its part; scores, pick and
+    // disparity are then those of the union when joined_neighbours is set.
+    std::vector<int> joined_clusters, joined_unselected;
+    bool joined_neighbours = false;
+    // This input cluster is a piece of the part matched with input cluster
+    // piece_of (which lists it in joined_clusters); -1 if not.
+    int piece_of = -1;
     // An unselected cluster (UnselectedClusters::cells index) that this match
     // reviewed and found in the clear (MatchingParams::review_occluded), -1
     // for the clusters matchClusters was given.
@@ -107,6 +116,13 @@ struct UnselectedClusters {
 // Whichever wins, if its template also explains another unselected cluster,
 // that is a piece of the part lying under something else: covered, no pick.
 // A joined part is picked only in the clear (matching_params.h).
+//
+// With params.join_neighbours, a cluster that stays unidentified is then
+// matched together with each unidentified cluster it touches (touchingPieces),
+// selected or not, one union per pair; the union whose winner explains both
+// pieces (lowest EF first) replaces it, picked only in the clear. Last, every
+// unidentified cluster that an identified match's winner explains is a piece
+// of that part (piece_of): one part, one match.
 //
 // With params.review_occluded every unselected cluster is matched as well; one
 // whose winner passes every test of a selected cluster and is in the clear

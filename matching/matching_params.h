@@ -72,6 +72,15 @@ struct MatchingParams {
     // Share of each piece's cells the union's winner must explain (within
     // cover_margin_mm of its top surface) for the pieces to be one part, %.
     double fragment_explained_percent = 90.0;
+    //  - join_neighbours: a selected cluster that no template identifies is
+    //    also matched together with each unidentified cluster it touches
+    //    (within neighbour_gap_cells cells without data), selected or not, in
+    //    no occlusion relation with it (a standing bracket's arm top beside
+    //    its base); one part under the same rule as fragments, picked only in
+    //    the clear. A cluster an identified match's winner explains (same
+    //    rule) is a piece of that part too.
+    bool join_neighbours = true;
+    int neighbour_gap_cells = 170;  // the shadow of a 25 mm step (clear_shadow_reach_cells)
     bool review_occluded = true;
     int clearance_cells = 3;  // 0.45 mm at the simulated camera's 0.15 mm pitch
     double clear_max_unseen_percent = 5.0;
@@ -170,6 +179,12 @@ struct MatchingParams {
         v.number("fragment_explained_percent", fragment_explained_percent,
                  "share of each piece the joined match must explain (within cover_margin_mm)", 0.0,
                  100.0, "%");
+        v.flag("join_neighbours", join_neighbours,
+               "match an unidentified cluster together with each unidentified cluster it "
+               "touches, as one part if its template explains both, picked only in the clear");
+        v.number("neighbour_gap_cells", neighbour_gap_cells,
+                 "clusters this many cells without data apart still touch (join_neighbours)", 0,
+                 1000, "cells");
         v.flag("review_occluded", review_occluded,
                "also match the clusters segmentation judged occluded; pick one only if its "
                "aligned silhouette is in the clear");

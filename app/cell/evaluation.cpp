@@ -102,7 +102,7 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
 
     std::vector<int> selected_pieces(n_parts, 0);
     for (std::size_t k = 0; k < clusters.size(); ++k) {
-        if (!clusters[k].selected) continue;
+        if (!clusters[k].selected || clusters[k].joined_into >= 0) continue;
         ++s.selected_clusters;
         const bool merged = isMerged(cluster_counts[k], params.merged_share);
         s.under_segmented += merged ? 1 : 0;
@@ -124,7 +124,9 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
     // Identification of every matched (selected) cluster.
     for (std::size_t m = 0; m < outcome.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = outcome.matching.clusters[m];
-        const int part = cluster_part[static_cast<std::size_t>(outcome.selected[m])];
+        const std::size_t k = static_cast<std::size_t>(outcome.selected[m]);
+        if (clusters[k].joined_into >= 0) continue;  // a piece, counted in its part's cluster
+        const int part = cluster_part[k];
         if (!cm.assigned)
             ++s.unassigned;
         else if (part >= 0 && truth.parts[static_cast<std::size_t>(part)].name == cm.pick.part)

@@ -62,17 +62,29 @@ CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate) {
 
 namespace {
 
-// A selected cluster matched together with its fragments becomes their union
-// (cells, box, mean z); the fragments point to it. Everything after matching
-// (result.json, overlay, evaluation) then sees the part as one cluster.
-void joinMatchedFragments(const RangeMap& map, CycleOutcome& out) {
+// A selected cluster matched together with pieces of its part (fragments, or
+// touching clusters under join_neighbours) becomes their union (cells, box,
+// mean z); the pieces point to it. Everything after matching (result.json,
+// overlay, evaluation) then sees the part as one cluster.
+void joinMatchedPieces(const RangeMap& map, const std::vector<int>& unselected_cluster,
+                       CycleOutcome& out) {
     std::vector<SegmentedCluster>& clusters = out.segmentation.clusters;
     for (std::size_t m = 0; m < out.matching.clusters.size(); ++m) {
-        if (!out.matching.clusters[m].joined_fragments) continue;
+        const ClusterMatch& cm = out.matching.clusters[m];
+        if (cm.reviewed >= 0) continue;  // reviewed clusters come after the selected ones
+        std::vector<int> piece_clusters;
+        if (cm.joined_fragments) {
+            const std::vector<int>& f = clusters[static_cast<std::size_t>(out.selected[m])].fragments;
+            piece_clusters.insert(piece_clusters.end(), f.begin(), f.end());
+        }
+        for (int j : cm.joined_clusters) piece_clusters.push_back(out.selected[static_cast<std::size_t>(j)]);
+        for (int h : cm.joined_unselected)
+            piece_clusters.push_back(unselected_cluster[static_cast<std::size_t>(h)]);
+        if (piece_clusters.empty()) continue;
         const int k = out.selected[m];
         SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
         std::vector<const CellIndices*> pieces = {&c.cells};
-        for (int f : c.fragments) {
+        for (int f : piece_clusters) {
             SegmentedCluster& piece = clusters[static_cast<std::size_t>(f)];
             piece.joined_into = k;
             pieces.push_back(&piece.cells);
@@ -138,7 +150,7 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         out.message = out.report.error = "matching failed: " + out.matching.message;
         return out;
     }
-    joinMatchedFragments(map, out);
+    joinMatchedPieces(map, unselected_cluster, out);
     // Reviewed clusters the matcher found in the clear join the selection.
     for (std::size_t m = selected.size(); m < out.matching.clusters.size(); ++m) {
         const int k = unselected_cluster[out.matching.clusters[m].reviewed];

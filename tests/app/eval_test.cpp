@@ -61,6 +61,7 @@ struct Overrule {
     const char* option;  // matching.<option>: false turns it off
     const char* metric;  // eval.json count of its effect
     int seed, scenes;
+    const char* also_off = nullptr;  // an option that would do its work when it is off
 };
 
 void PrintTo(const Overrule& o, std::ostream* os) { *os << o.option; }
@@ -69,7 +70,11 @@ class EvalOverrule : public Eval, public ::testing::WithParamInterface<Overrule>
 
 TEST_P(EvalOverrule, FindsAndPicksMorePartsWithoutFalsePicks) {
     const Overrule o = GetParam();
-    { std::ofstream(path("off.yaml")) << "matching:\n  " << o.option << ": false\n"; }
+    {
+        std::ofstream off(path("off.yaml"));
+        off << "matching:\n  " << o.option << ": false\n";
+        if (o.also_off) off << "  " << o.also_off << ": false\n";
+    }
     const std::string args = "eval --scenes " + std::to_string(o.scenes) + " --seed " +
                              std::to_string(o.seed) + " --templates " + path("templates") +
                              " --out " + path("out");
@@ -86,12 +91,35 @@ TEST_P(EvalOverrule, FindsAndPicksMorePartsWithoutFalsePicks) {
     EXPECT_GT(b["identified"].get<int>(), a["identified"].get<int>());
 }
 
-// Seed 73: a part split at its own step is matched whole and picked; seed
-// 10: a part judged occluded beside a taller one is found in the clear.
+// Seed 73: a part split at its own step is matched whole and picked (its
+// base is also a touching unidentified piece, so join_neighbours goes off
+// too); seed 10: a part judged occluded beside a taller one is found in the
+// clear.
 INSTANTIATE_TEST_SUITE_P(Options, EvalOverrule,
-                         ::testing::Values(Overrule{"join_fragments", "joined_fragments", 73, 1},
+                         ::testing::Values(Overrule{"join_fragments", "joined_fragments", 73, 1,
+                                                    "join_neighbours"},
                                            Overrule{"review_occluded", "reviewed_clusters", 9, 2}),
                          [](const auto& info) { return std::string(info.param.option); });
+
+// Seed 13: stepped parts whose pieces segmentation left side by side (or one
+// under a neighbour too, so no fragment) are identified whole once the
+// matcher joins unidentified touching pieces: more parts found, more clusters
+// identified, fewer unassigned, no false pick.
+TEST_F(Eval, JoiningTouchingPiecesFindsWholeParts) {
+    { std::ofstream(path("off.yaml")) << "matching:\n  join_neighbours: false\n"; }
+    const std::string args =
+        "eval --scenes 1 --seed 13 --templates " + path("templates") + " --out " + path("out");
+    const auto off =
+        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
+    const auto on = runPickcell(args + " --json " + path("on.json"));
+    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    EXPECT_GT(b["pickable_found"].get<int>(), a["pickable_found"].get<int>()) << on.output;
+    EXPECT_GT(b["joined_fragments"].get<int>(), a["joined_fragments"].get<int>());
+    EXPECT_GT(b["identified"].get<int>(), a["identified"].get<int>());
+    EXPECT_LT(b["unassigned"].get<int>(), a["unassigned"].get<int>());
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["misidentified"].get<int>(), a["misidentified"].get<int>());
+}
 
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));

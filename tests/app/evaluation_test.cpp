@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 namespace pickcell {
@@ -119,6 +121,31 @@ TEST(Evaluation, AMergedClusterIsUnderSegmentedAndFindsNoPart) {
     const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
     EXPECT_EQ(s.under_segmented, 1);
     EXPECT_EQ(s.pickable_found, 0);  // part 0 merged, part 3 now in two clusters
+}
+
+TEST(Evaluation, APieceJoinedIntoItsPartsClusterIsCountedInIt) {
+    BuiltScene b;
+    // Both halves of part 2 selected; the matcher joined the right one into
+    // the left one (pick_cycle.cpp gives the left one the union's cells) and
+    // identified the union as the box.
+    std::vector<SegmentedCluster>& clusters = b.outcome.segmentation.clusters;
+    CellIndices& left = clusters[2].cells;
+    left.insert(left.end(), clusters[3].cells.begin(), clusters[3].cells.end());
+    std::sort(left.begin(), left.end());
+    clusters[3].selected = true;
+    clusters[3].joined_into = 2;
+    b.outcome.selected.push_back(3);
+    ClusterMatch piece;
+    piece.piece_of = 2;
+    b.outcome.matching.clusters.push_back(piece);
+    b.outcome.matching.clusters[2].pick.part = "box";
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    EXPECT_EQ(s.selected_clusters, 4);  // not 5: the piece is in its part's cluster
+    EXPECT_EQ(s.joined_fragments, 1);
+    EXPECT_EQ(s.over_segmented, 0);
+    EXPECT_EQ(s.pickable_found, 3);
+    EXPECT_EQ(s.identified, 4);
+    EXPECT_EQ(s.unassigned, 0);  // the piece's own (empty) match is not counted
 }
 
 TEST(Evaluation, SpreadIsMedianNearestRankP95AndMax) {

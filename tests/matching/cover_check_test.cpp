@@ -138,6 +138,33 @@ TEST(CoverCheck, TheSilhouetteFindsCoverOverAFlankTheScanMissed) {
               0);
 }
 
+// A piece of the part the template scan never saw (its own shadow there, the
+// scene seen from another yaw) is explained by the silhouette's top surface;
+// a surface at another height is not.
+TEST(CoverCheck, TheSilhouetteExplainsCellsTheScanMissed) {
+    SquareScene s;
+    s.lay(20, 40, 40, 44, 5.0f);  // the part's flank: in the silhouette, not in the scan
+    s.lay(20, 40, 44, 48, 8.0f);  // something else beside it
+    std::vector<Eigen::Vector3f> silhouette;
+    for (int r = 20; r < 40; ++r) {
+        for (int c = 20; c < 44; ++c) silhouette.emplace_back(c * kCell, r * kCell, 5.0f);
+    }
+    CellIndices flank, beside;
+    for (int r = 20; r < 40; ++r) {
+        for (int c = 41; c < 44; ++c) flank.push_back(s.map.index(r, c));  // beyond the 1-cell reach
+        for (int c = 44; c < 48; ++c) beside.push_back(s.map.index(r, c));
+    }
+    const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+    const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+    const auto top = templateTop(s.map, view.projection, s.template_points, I);
+    const auto outline = templateTop(s.map, view.projection, silhouette, I);
+    const double up = view.projection.towardSensor();
+    EXPECT_DOUBLE_EQ(explainedPercent(s.map, top, up, s.part, 0.5), 100.0);
+    EXPECT_DOUBLE_EQ(explainedPercent(s.map, top, up, flank, 0.5), 0.0);
+    EXPECT_DOUBLE_EQ(explainedPercent(s.map, top, up, flank, 0.5, &outline), 100.0);
+    EXPECT_DOUBLE_EQ(explainedPercent(s.map, top, up, beside, 0.5, &outline), 0.0);
+}
+
 // Seen-through cells: where the sensor saw a surface below the aligned template.
 TEST(CoverCheck, CountsCellsWhereTheSensorSawBelowTheTemplate) {
     SquareScene s;

@@ -1,8 +1,10 @@
-// Fragments (matching/match.h): a part split by its own step is matched as
-// one cluster; a part lying on another is not joined to it; a piece of a
+// Fragments and neighbours (matching/match.h): a part split by its own step is
+// matched as one cluster, whether its pieces lie under one another or side by
+// side; a part lying on or beside another is not joined to it; a piece of a
 // matched part found under another cluster makes the part covered.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -14,12 +16,15 @@ namespace {
 constexpr double kCell = 0.5;  // mm per cell, both axes
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// A step block, 20 rows x 30 cols of cells: a base 3 mm high (cols 0-19), a
-// column the sensor cannot see (the step's shadow, col 20) and a bar 12 mm
-// high (cols 21-29). Segmentation splits it into bar and base.
-float stepHeight(int col) { return col < 20 ? 3.0f : col == 20 ? kNaN : 12.0f; }
+// A step block, 20 rows x 30 cols of cells: a base 3 mm high (cols before the
+// shadow), a column the sensor cannot see (the step's shadow, default col 20)
+// and a bar 12 mm high (the cols after it). Segmentation splits it into bar
+// and base.
+float stepHeight(int col, int shadow = 20) {
+    return col < shadow ? 3.0f : col == shadow ? kNaN : 12.0f;
+}
 
-Template stepTemplate() {
+Template stepTemplate(int shadow = 20) {
     Template t;
     t.part = "step";
     t.id = 1;
@@ -27,7 +32,7 @@ Template stepTemplate() {
     t.map.grid = {0.0, kCell, 0.0, kCell};
     for (int r = 0; r < 20; ++r) {
         for (int c = 0; c < 30; ++c)
-            t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c)};
+            t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c, shadow)};
     }
     return t;
 }
@@ -67,15 +72,15 @@ struct PlateScene {
 };
 
 // The step block at rows [20, 40), cols [20, 50): the template shifted by (10, 10) mm.
-PlateScene stepScene() {
+PlateScene stepScene(int shadow = 20) {
     PlateScene s;
     for (int r = 0; r < 20; ++r) {
-        for (int c = 0; c < 30; ++c) s.set(20 + r, 20 + c, stepHeight(c));
+        for (int c = 0; c < 30; ++c) s.set(20 + r, 20 + c, stepHeight(c, shadow));
     }
     return s;
 }
 
-// One thread, no edge margin (small scenes), fragments joined (off by default).
+// One thread, no edge margin (small scenes).
 MatchingParams smallSceneParams() {
     MatchingParams params;
     params.threads = 1;
@@ -166,6 +171,93 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     EXPECT_TRUE(m.clusters[0].covered);
     EXPECT_EQ(m.clusters[0].hidden_piece, 1);
     EXPECT_TRUE(m.picks.empty());
+}
+
+// The step block split at its middle (shadow col 15): neither bar nor base
+// is half of the template, so neither is identified alone. Segmentation
+// selected both (side by side, neither under the other): joined as one part.
+TEST(Neighbours, ThePiecesOfOnePartSideBySideAreMatchedAsOne) {
+    const PlateScene s = stepScene(15);
+    const CellIndices base = s.cellsAt(20, 40, 20, 35, 3.0f);
+    const CellIndices bar = s.cellsAt(20, 40, 36, 50, 12.0f);
+    ASSERT_EQ(base.size(), 300u);
+    ASSERT_EQ(bar.size(), 280u);
+    const std::vector<Template> templates = {stepTemplate(15)};
+    MatchingParams params = smallSceneParams();
+    params.join_neighbours = false;
+    const MatchResult apart = matchClusters(s.map, {base, bar}, templates, params);
+    ASSERT_TRUE(apart.ok) << apart.message;
+    EXPECT_FALSE(apart.clusters[0].assigned) << apart.clusters[0].reason;
+    EXPECT_FALSE(apart.clusters[1].assigned) << apart.clusters[1].reason;
+    EXPECT_TRUE(apart.picks.empty());
+
+    const MatchResult m = matchClusters(s.map, {base, bar}, templates, smallSceneParams());
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_TRUE(m.clusters[0].joined_neighbours);
+    EXPECT_EQ(m.clusters[0].joined_clusters, std::vector<int>{1});
+    EXPECT_EQ(m.clusters[1].piece_of, 0);
+    EXPECT_FALSE(m.clusters[1].assigned);
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_EQ(m.picks[0].cluster, 0);
+    EXPECT_LT(translationError(m.picks[0], {10.0, 10.0, 0.0}), 0.05);
+    EXPECT_GT(m.picks[0].overlap_percent, 95.0);
+
+    // The base lies under something else (segmentation did not select it):
+    // joined all the same, and the part is found whole.
+    const MatchResult under = matchClusters(s.map, {bar}, templates, smallSceneParams(),
+                                            UnselectedClusters{{base}, {{}}});
+    ASSERT_TRUE(under.clusters[0].assigned) << under.clusters[0].reason;
+    EXPECT_EQ(under.clusters[0].joined_unselected, std::vector<int>{0});
+    EXPECT_LT(translationError(under.clusters[0].pick, {10.0, 10.0, 0.0}), 0.05);
+}
+
+// Two halves of a square side by side, the left one flat, the right one
+// studded (a checkerboard of cells 1 mm higher): the flat square template
+// fits both (EF under max_error_mm) but explains only the left one: two
+// parts, not one.
+TEST(Neighbours, TwoPartsSideBySideAreNotJoined) {
+    PlateScene s;
+    for (int r = 10; r < 50; ++r) {
+        for (int c = 10; c < 50; ++c) s.set(r, c, c >= 30 && (r + c) % 2 ? 6.0f : 5.0f);
+    }
+    const CellIndices left = s.cellsAt(10, 50, 10, 30, 5.0f);
+    CellIndices right = s.cellsAt(10, 50, 30, 50, 5.0f);
+    const CellIndices studs = s.cellsAt(10, 50, 30, 50, 6.0f);
+    right.insert(right.end(), studs.begin(), studs.end());
+    std::sort(right.begin(), right.end());
+    const std::vector<Template> templates = {squareTemplate("square", 1, 40, 5.0f)};
+    const MatchResult m = matchClusters(s.map, {left, right}, templates, smallSceneParams());
+    ASSERT_TRUE(m.ok) << m.message;
+    EXPECT_FALSE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_FALSE(m.clusters[1].assigned) << m.clusters[1].reason;
+    EXPECT_EQ(m.clusters[1].piece_of, -1);
+    EXPECT_TRUE(m.picks.empty());
+    // The piece test keeps them apart: without it the union is one square.
+    MatchingParams no_test = smallSceneParams();
+    no_test.fragment_explained_percent = 0.0;
+    const MatchResult joined = matchClusters(s.map, {left, right}, templates, no_test);
+    EXPECT_TRUE(joined.clusters[0].joined_neighbours) << joined.clusters[0].reason;
+}
+
+// A square split into most of it, identified alone, and its last column,
+// too small to be identified. The winner explains the column: a piece of the
+// same part, no cluster of its own.
+TEST(Neighbours, AnUnidentifiedPieceTheWinnerExplainsIsPartOfIt) {
+    PlateScene s;
+    for (int r = 10; r < 50; ++r) {
+        for (int c = 10; c < 50; ++c) s.set(r, c, 5.0f);
+    }
+    const CellIndices most = s.cellsAt(10, 50, 10, 49, 5.0f);
+    const CellIndices strip = s.cellsAt(10, 50, 49, 50, 5.0f);
+    const MatchResult m = matchClusters(s.map, {most, strip},
+                                        {squareTemplate("square", 1, 40, 5.0f)}, smallSceneParams());
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_FALSE(m.clusters[0].joined_neighbours);
+    EXPECT_EQ(m.clusters[0].joined_clusters, std::vector<int>{1});
+    EXPECT_EQ(m.clusters[1].piece_of, 0) << m.clusters[1].reason;
+    EXPECT_EQ(m.picks.size(), 1u);
 }
 
 }  // namespace
