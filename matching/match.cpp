@@ -461,46 +461,28 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         // unidentified selected cluster with each unidentified cluster it
         // touches. Piece ids: k < nc the selected cluster k, nc + h the
         // unselected cluster h.
-        std::vector<uint8_t> held(unselected.cells.size(), 0);  // a match's piece already
+        // Unidentified per piece id: a selected cluster without a winner, an
+        // unselected one no match holds (fragment, hidden piece) or reviewed.
+        std::vector<uint8_t> open(static_cast<std::size_t>(nc) + unselected.cells.size(), 1);
         for (int c = 0; c < nc; ++c) {
             const ClusterMatch& m = out.clusters[c];
-            if (m.hidden_piece >= 0) held[m.hidden_piece] = 1;
+            open[c] = !m.assigned && views[c].ok;
+            if (m.hidden_piece >= 0) open[nc + m.hidden_piece] = 0;
             if (m.joined_fragments)
-                for (int f : fragments_of[c]) held[f] = 1;
+                for (int f : fragments_of[c]) open[nc + f] = 0;
         }
-        for (int h = 0; h < nr; ++h) held[h] = held[h] || reviewed[h].assigned;
-        std::vector<uint8_t> want(nc, 0);
-        for (int c = 0; c < nc; ++c) want[c] = !out.clusters[c].assigned && views[c].ok;
-        const std::vector<std::vector<int>> touching =
-            touchingPieces(scene, clusters, unselected.cells, want, params.neighbour_gap_cells);
+        for (int h = 0; h < nr; ++h) open[nc + h] = open[nc + h] && !reviewed[h].assigned;
+        const std::vector<uint8_t> want(open.begin(), open.begin() + nc);
+        const std::vector<PieceUnion> joins = pieceUnions(
+            touchingPieces(scene, clusters, unselected.cells, want, params.neighbour_gap_cells),
+            open);
         auto pieceCells = [&](int id) -> const CellIndices& {
             return id < nc ? clusters[id] : unselected.cells[id - nc];
         };
-        // Per anchor: each touching piece alone, and all of them at once if
-        // more than one (a knob's head and foot beside the anchor).
-        struct Join {
-            int anchor;
-            std::vector<int> pieces;
-        };
-        std::vector<Join> joins;
-        auto add = [&](int c, std::vector<int> pieces) {
-            std::vector<const CellIndices*> cells = {&clusters[c]};
-            for (int id : pieces) cells.push_back(&pieceCells(id));
+        for (const PieceUnion& j : joins) {
+            std::vector<const CellIndices*> cells = {&clusters[j.anchor]};
+            for (int id : j.pieces) cells.push_back(&pieceCells(id));
             neighbour_unions.push_back(cellUnion(cells));
-            joins.push_back({c, std::move(pieces)});
-        };
-        for (int c = 0; c < nc; ++c) {
-            std::vector<int> eligible;
-            for (int id : touching[c]) {
-                if (id < nc && !want[id]) continue;  // identified
-                if (id >= nc && held[id - nc]) continue;
-                eligible.push_back(id);
-                // A pair of anchors is joined once, from the lower one.
-                if (id < c && std::binary_search(touching[id].begin(), touching[id].end(), c))
-                    continue;
-                add(c, {id});
-            }
-            if (eligible.size() > 1) add(c, eligible);
         }
         const int nj = static_cast<int>(joins.size());
         views.resize(nv + nj);

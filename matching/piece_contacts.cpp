@@ -50,4 +50,24 @@ std::vector<std::vector<int>> touchingPieces(const RangeMap& map,
     return out;
 }
 
+std::vector<PieceUnion> pieceUnions(const std::vector<std::vector<int>>& touching,
+                                    const std::vector<uint8_t>& unidentified) {
+    std::vector<PieceUnion> out;
+    const int na = static_cast<int>(touching.size());
+    auto open = [&](int id) { return id < static_cast<int>(unidentified.size()) && unidentified[id]; };
+    for (int a = 0; a < na; ++a) {
+        if (!open(a)) continue;
+        std::vector<int> eligible;
+        for (int id : touching[a]) {
+            if (!open(id)) continue;
+            eligible.push_back(id);
+            const bool other_anchor_has_it =
+                id < a && std::binary_search(touching[id].begin(), touching[id].end(), a);
+            if (!other_anchor_has_it) out.push_back({a, {id}});
+        }
+        if (eligible.size() > 1) out.push_back({a, eligible});
+    }
+    return out;
+}
+
 }  // namespace pickcell

@@ -22,4 +22,19 @@ std::vector<std::vector<int>> touchingPieces(const RangeMap& map,
                                              const std::vector<CellIndices>& others,
                                              const std::vector<uint8_t>& want, int gap_cells);
 
+// One candidate part: an anchor cluster with pieces it touches (piece ids as
+// above).
+struct PieceUnion {
+    int anchor = -1;
+    std::vector<int> pieces;
+};
+
+// The unions to match (match.h, join_neighbours): per anchor that is
+// unidentified, each unidentified piece it touches alone (a pair of anchors
+// once, from the lower), and all of them at once when there are several (a
+// knob's head and foot beside the anchor). touching is touchingPieces';
+// unidentified is per piece id.
+std::vector<PieceUnion> pieceUnions(const std::vector<std::vector<int>>& touching,
+                                    const std::vector<uint8_t>& unidentified);
+
 }  // namespace pickcell

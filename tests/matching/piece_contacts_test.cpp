@@ -58,5 +58,20 @@ TEST(PieceContacts, OnlyWantedAnchorsAreSearched) {
     EXPECT_TRUE(touchingPieces(s.map, {s.block(0, 10)}, {s.block(10, 20)}, {0}, 5)[0].empty());
 }
 
+// Anchors 0-2, one other cluster (id 3). 0 touches 1 and 3; 1 touches 0 and
+// 2; 2 touches 1 but is identified.
+TEST(PieceContacts, UnionsPairEachUnidentifiedPieceOnceAndAllAtOnce) {
+    const std::vector<std::vector<int>> touching = {{1, 3}, {0, 2}, {1}};
+    const std::vector<uint8_t> unidentified = {1, 1, 0, 1};
+    const std::vector<PieceUnion> u = pieceUnions(touching, unidentified);
+    ASSERT_EQ(u.size(), 3u);
+    EXPECT_EQ(u[0].anchor, 0);
+    EXPECT_EQ(u[0].pieces, std::vector<int>({1}));
+    EXPECT_EQ(u[1].pieces, std::vector<int>({3}));
+    EXPECT_EQ(u[2].pieces, std::vector<int>({1, 3}));  // all of 0's pieces at once
+    // Anchor 1: the pair with 0 is 0's; 2 is identified: nothing of its own.
+    for (const PieceUnion& p : u) EXPECT_EQ(p.anchor, 0);
+}
+
 }  // namespace
 }  // namespace pickcell
