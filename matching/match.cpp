@@ -368,8 +368,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // `top`): a hidden piece other than own_pieces, cover and edge, and the
     // clear rule if m overrules segmentation, else the crowding check if
     // crowding_check is all.
-    auto judge = [&](ClusterMatch& m, int v, int cluster,
-                     const WinnerTop& top, double up,
+    auto judge = [&](ClusterMatch& m, int v, int cluster, const WinnerTop& top, double up,
                      const std::vector<int>& own_pieces, bool overrules) {
         const int t = m.pick.template_index;
         m.hidden_piece =
@@ -458,11 +457,11 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     });
     if (params.join_neighbours) {
         // Unidentified pieces of one part in no occlusion relation: each
-        // unidentified selected cluster with each unidentified cluster it
-        // touches. Piece ids: k < nc the selected cluster k, nc + h the
-        // unselected cluster h.
-        // Unidentified per piece id: a selected cluster without a winner, an
-        // unselected one no match holds (fragment, hidden piece) or reviewed.
+        // unidentified selected cluster with the unidentified clusters it
+        // touches (pieceUnions). Piece ids: k < nc the selected cluster k,
+        // nc + h the unselected cluster h. Unidentified: a selected cluster
+        // without a winner, an unselected one that no match holds (as a
+        // fragment or hidden piece) and no review identified.
         std::vector<uint8_t> open(static_cast<std::size_t>(nc) + unselected.cells.size(), 1);
         for (int c = 0; c < nc; ++c) {
             const ClusterMatch& m = out.clusters[c];
@@ -491,9 +490,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::vector<WinnerTop> joined_top(nj);
         std::vector<uint8_t> both(nj, 0);  // the winner explains both pieces
         arena.execute([&] {
-            tbb::parallel_for(nv, nv + nj, [&](int v) {
-                views[v] = makeClusterView(scene, cellsOf(v), params);
-            });
+            tbb::parallel_for(
+                nv, nv + nj, [&](int v) { views[v] = makeClusterView(scene, cellsOf(v), params); });
             alignViews(nv, nv + nj);
             tbb::parallel_for(0, nj, [&](int j) {
                 const int v = nv + j;
@@ -561,8 +559,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                     have_top[c] = 1;
                 }
                 const double up = views[chosen_view[c]].projection.towardSensor();
-                if (!explains(scene, tops[c], up, clusters[s], params))
-                    continue;
+                if (!explains(scene, tops[c], up, clusters[s], params)) continue;
                 m.joined_clusters.push_back(s);
                 out.clusters[s].piece_of = c;
                 out.clusters[s].reason =
@@ -619,9 +616,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {
         return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
     });
-    out.alignments =
-        nt * (static_cast<int>(views.size()) - static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
-                                                  [](int n) { return n > 0; })));
+    out.alignments = nt * (static_cast<int>(views.size()) -
+                           static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
+                                                          [](int n) { return n > 0; })));
     out.ok = true;
     out.message =
         std::to_string(out.picks.size()) + " of " + std::to_string(nc) + " clusters assigned";

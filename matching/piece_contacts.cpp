@@ -54,7 +54,9 @@ std::vector<PieceUnion> pieceUnions(const std::vector<std::vector<int>>& touchin
                                     const std::vector<uint8_t>& unidentified) {
     std::vector<PieceUnion> out;
     const int na = static_cast<int>(touching.size());
-    auto open = [&](int id) { return id < static_cast<int>(unidentified.size()) && unidentified[id]; };
+    auto open = [&](int id) {
+        return id < static_cast<int>(unidentified.size()) && unidentified[id];
+    };
     for (int a = 0; a < na; ++a) {
         if (!open(a)) continue;
         std::vector<int> eligible;

@@ -74,10 +74,12 @@ void joinMatchedPieces(const RangeMap& map, const std::vector<int>& unselected_c
         if (cm.reviewed >= 0) continue;  // reviewed clusters come after the selected ones
         std::vector<int> piece_clusters;
         if (cm.joined_fragments) {
-            const std::vector<int>& f = clusters[static_cast<std::size_t>(out.selected[m])].fragments;
+            const std::vector<int>& f =
+                clusters[static_cast<std::size_t>(out.selected[m])].fragments;
             piece_clusters.insert(piece_clusters.end(), f.begin(), f.end());
         }
-        for (int j : cm.joined_clusters) piece_clusters.push_back(out.selected[static_cast<std::size_t>(j)]);
+        for (int j : cm.joined_clusters)
+            piece_clusters.push_back(out.selected[static_cast<std::size_t>(j)]);
         for (int h : cm.joined_unselected)
             piece_clusters.push_back(unselected_cluster[static_cast<std::size_t>(h)]);
         if (piece_clusters.empty()) continue;

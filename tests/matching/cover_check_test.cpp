@@ -151,7 +151,8 @@ TEST(CoverCheck, TheSilhouetteExplainsCellsTheScanMissed) {
     }
     CellIndices flank, beside;
     for (int r = 20; r < 40; ++r) {
-        for (int c = 41; c < 44; ++c) flank.push_back(s.map.index(r, c));  // beyond the 1-cell reach
+        for (int c = 41; c < 44; ++c)
+            flank.push_back(s.map.index(r, c));  // beyond the 1-cell reach
         for (int c = 44; c < 48; ++c) beside.push_back(s.map.index(r, c));
     }
     const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});

@@ -250,8 +250,8 @@ TEST(Neighbours, AnUnidentifiedPieceTheWinnerExplainsIsPartOfIt) {
     }
     const CellIndices most = s.cellsAt(10, 50, 10, 49, 5.0f);
     const CellIndices strip = s.cellsAt(10, 50, 49, 50, 5.0f);
-    const MatchResult m = matchClusters(s.map, {most, strip},
-                                        {squareTemplate("square", 1, 40, 5.0f)}, smallSceneParams());
+    const MatchResult m = matchClusters(
+        s.map, {most, strip}, {squareTemplate("square", 1, 40, 5.0f)}, smallSceneParams());
     ASSERT_TRUE(m.ok) << m.message;
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_FALSE(m.clusters[0].joined_neighbours);

@@ -31,8 +31,8 @@ struct Strip {
 
 TEST(PieceContacts, AdjacentClustersTouch) {
     const Strip s;
-    const auto t = touchingPieces(s.map, {s.block(0, 10), s.block(10, 20)}, {s.block(20, 30)},
-                                  {1, 1}, 0);
+    const auto t =
+        touchingPieces(s.map, {s.block(0, 10), s.block(10, 20)}, {s.block(20, 30)}, {1, 1}, 0);
     EXPECT_EQ(t[0], std::vector<int>({1}));
     EXPECT_EQ(t[1], std::vector<int>({0, 2}));  // the other anchor, then the other cluster
 }
