@@ -179,6 +179,17 @@ std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const Clust
     return out;
 }
 
+bool areasAllowOverlap(const PreparedTemplate& t, double cluster_footprint_mm2) {
+    // Any pose: N_A <= min(|T|, |C|) and W*H - N_NaN = |T u C| >= max(|T|, |C|), so
+    // OF (3) <= 100 min/max of the footprint areas. A pair this bound puts below
+    // the threshold (less a 5-point allowance for sampling) cannot be a
+    // candidate: most pairs of a database of different sizes.
+    if (!(t.footprint_mm2 > 0 && cluster_footprint_mm2 > 0)) return true;
+    const double bound = 100.0 * std::min(t.footprint_mm2, cluster_footprint_mm2) /
+                         std::max(t.footprint_mm2, cluster_footprint_mm2);
+    return bound >= t.min_overlap_percent - 5.0;
+}
+
 Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
                         const MatchingParams& params, double ef_to_beat_mm) {
     Alignment out;
@@ -186,17 +197,9 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
         out.message = t.fine.empty() ? "template has no points" : "cluster view is not usable";
         return out;
     }
-    // Any pose: N_A <= min(|T|, |C|) and W*H - N_NaN = |T u C| >= max(|T|, |C|), so
-    // OF (3) <= 100 min/max of the footprint areas. A pair this bound puts below
-    // the threshold (less a 5-point allowance for sampling) cannot be a
-    // candidate and is not aligned: most pairs of a database of different sizes.
-    if (t.footprint_mm2 > 0 && cluster.footprint_mm2 > 0) {
-        const double bound = 100.0 * std::min(t.footprint_mm2, cluster.footprint_mm2) /
-                             std::max(t.footprint_mm2, cluster.footprint_mm2);
-        if (bound < t.min_overlap_percent - 5.0) {
-            out.message = "footprint areas bound OF to " + std::to_string(bound) + " %";
-            return out;
-        }
+    if (!areasAllowOverlap(t, cluster.footprint_mm2)) {
+        out.message = "footprint areas bound OF below the threshold";
+        return out;
     }
     IcpOptions coarse_opt;
     coarse_opt.max_iterations = params.coarse_icp_iterations;

@@ -32,6 +32,11 @@ struct PreparedTemplate {
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 
+// False if footprint areas alone keep the template's OF on a cluster of this
+// footprint (mm^2, 0 = unknown) below its threshold, whatever the pose: such
+// a pair is not aligned (align.cpp says why the bound holds).
+bool areasAllowOverlap(const PreparedTemplate& t, double cluster_footprint_mm2);
+
 // Ranked (best first) initial poses, at most params.coarse_candidates.
 std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const ClusterView& cluster,
                                           const MatchingParams& params);

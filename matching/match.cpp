@@ -472,9 +472,23 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         }
         for (int h = 0; h < nr; ++h) open[nc + h] = open[nc + h] && !reviewed[h].assigned;
         const std::vector<uint8_t> want(open.begin(), open.begin() + nc);
-        const std::vector<PieceUnion> joins = pieceUnions(
+        std::vector<PieceUnion> joins = pieceUnions(
             touchingPieces(scene, clusters, unselected.cells, want, params.neighbour_gap_cells),
             open);
+        // A union no template can overlap enough by area alone is no part.
+        auto sized = [&](const PieceUnion& j) {
+            const GridProjection& g = views[j.anchor].projection;
+            std::size_t n = clusters[j.anchor].size();
+            for (int id : j.pieces)
+                n += id < nc ? clusters[id].size() : unselected.cells[id - nc].size();
+            const double area = g.pinhole ? 0.0 : n * g.dx_mm * g.dy_mm;
+            return std::any_of(prepared.begin(), prepared.end(), [&](const PreparedTemplate& p) {
+                return areasAllowOverlap(p, area);
+            });
+        };
+        joins.erase(std::remove_if(joins.begin(), joins.end(),
+                                   [&](const PieceUnion& j) { return !sized(j); }),
+                    joins.end());
         auto pieceCells = [&](int id) -> const CellIndices& {
             return id < nc ? clusters[id] : unselected.cells[id - nc];
         };
