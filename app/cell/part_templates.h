@@ -18,7 +18,14 @@ namespace pickcell {
 struct FaceSearchParams {
     int drops = 16;               // single-part drops to find the resting faces
     double same_face_deg = 20.0;  // "up" directions closer than this are one face
-    int max_faces = 3;            // most frequent faces kept
+    // Most frequent faces kept. 4, not 3: an L bracket lying on its side (the
+    // L seen from above) is its fourth face in single drops but common in a
+    // bin; `eval --scenes 100 --seed 1`, 3 -> 4: identification 79.9 ->
+    // 82.2 %, picks 414 -> 430, false picks the same 5 (held-out seeds
+    // 2001-2050: 81.0 -> 83.1 %, 213 -> 221, the same 4). 5 faces with a
+    // 5 % share: 83.8 %, but 3 more false picks (knob heads taken for a disc
+    // face).
+    int max_faces = 4;
     double min_face_share = 0.1;  // a face seen in fewer drops than this share is dropped
 };
 
