@@ -144,7 +144,7 @@ matching:
   fragment_explained_percent: 90
   # match an unidentified cluster together with each unidentified cluster it touches, as one part if its template explains both, picked only in the clear (true | false)
   join_neighbours: true
-  # clusters this many cells without data apart still touch (join_neighbours) ([0, 1000] cells)
+  # clusters this many cells of no cluster apart still touch (join_neighbours) ([0, 1000] cells)
   neighbour_gap_cells: 170
   # also match the clusters segmentation judged occluded; pick one only if its aligned silhouette is in the clear (true | false)
   review_occluded: true

@@ -74,11 +74,12 @@ struct MatchingParams {
     double fragment_explained_percent = 90.0;
     //  - join_neighbours: a selected cluster that no template identifies is
     //    also matched together with each unidentified cluster it touches
-    //    (within neighbour_gap_cells cells without data), selected or not, in
-    //    no occlusion relation with it (a standing bracket's arm top beside
-    //    its base); one part under the same rule as fragments, picked only in
-    //    the clear. A cluster an identified match's winner explains (same
-    //    rule) is a piece of that part too.
+    //    (across at most neighbour_gap_cells cells of no cluster: a shadow, a
+    //    filtered flank), selected or not, in no occlusion relation with it
+    //    (a standing bracket's arm top beside its base); one part under the
+    //    same rule as fragments, picked only in the clear. A cluster an
+    //    identified match's winner explains (same rule) is a piece of that
+    //    part too.
     bool join_neighbours = true;
     int neighbour_gap_cells = 170;  // the shadow of a 25 mm step (clear_shadow_reach_cells)
     bool review_occluded = true;
@@ -183,7 +184,7 @@ struct MatchingParams {
                "match an unidentified cluster together with each unidentified cluster it "
                "touches, as one part if its template explains both, picked only in the clear");
         v.number("neighbour_gap_cells", neighbour_gap_cells,
-                 "clusters this many cells without data apart still touch (join_neighbours)", 0,
+                 "clusters this many cells of no cluster apart still touch (join_neighbours)", 0,
                  1000, "cells");
         v.flag("review_occluded", review_occluded,
                "also match the clusters segmentation judged occluded; pick one only if its "

@@ -14,8 +14,10 @@ namespace pickcell {
 // it touches, as piece ids — k < anchors.size() for anchors[k], anchors.size()
 // + h for others[h] — sorted. A piece touches an anchor when one of its cells
 // is reached from an anchor cell by a straight row or column step of at most
-// gap_cells + 1 cells, all between them without data (the strip a wall's
-// shadow or a steep flank leaves unseen). Cells that belong to several
+// gap_cells + 1 cells, all between them of no cluster: without data (the
+// strip a wall's shadow leaves unseen), or data no cluster holds (a steep
+// flank the filter removed, the plate). Touching only makes two clusters
+// candidates for one part; the matcher decides. Cells that belong to several
 // clusters count for the first that holds them.
 std::vector<std::vector<int>> touchingPieces(const RangeMap& map,
                                              const std::vector<CellIndices>& anchors,
