@@ -118,11 +118,12 @@ struct UnselectedClusters {
 // A joined part is picked only in the clear (matching_params.h).
 //
 // With params.join_neighbours, a cluster that stays unidentified is then
-// matched together with each unidentified cluster it touches (touchingPieces),
-// selected or not, one union per pair; the union whose winner explains both
-// pieces (lowest EF first) replaces it, picked only in the clear. Last, every
-// unidentified cluster that an identified match's winner explains is a piece
-// of that part (piece_of): one part, one match.
+// matched together with each unidentified cluster it touches, selected or
+// not, and with all of them at once (pieceUnions); the union whose winner
+// explains every piece (most pieces first, then lowest EF) replaces it,
+// picked only in the clear. Last, every unidentified cluster that an
+// identified match's winner explains is a piece of that part (piece_of): one
+// part, one match.
 //
 // With params.review_occluded every unselected cluster is matched as well; one
 // whose winner passes every test of a selected cluster and is in the clear
