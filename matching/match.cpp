@@ -475,12 +475,14 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::vector<PieceUnion> joins = pieceUnions(
             touchingPieces(scene, clusters, unselected.cells, want, params.neighbour_gap_cells),
             open);
+        auto pieceCells = [&](int id) -> const CellIndices& {
+            return id < nc ? clusters[id] : unselected.cells[id - nc];
+        };
         // A union no template can overlap enough by area alone is no part.
         auto sized = [&](const PieceUnion& j) {
             const GridProjection& g = views[j.anchor].projection;
             std::size_t n = clusters[j.anchor].size();
-            for (int id : j.pieces)
-                n += id < nc ? clusters[id].size() : unselected.cells[id - nc].size();
+            for (int id : j.pieces) n += pieceCells(id).size();
             const double area = g.pinhole ? 0.0 : n * g.dx_mm * g.dy_mm;
             return std::any_of(prepared.begin(), prepared.end(), [&](const PreparedTemplate& p) {
                 return areasAllowOverlap(p, area);
@@ -489,9 +491,6 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         joins.erase(std::remove_if(joins.begin(), joins.end(),
                                    [&](const PieceUnion& j) { return !sized(j); }),
                     joins.end());
-        auto pieceCells = [&](int id) -> const CellIndices& {
-            return id < nc ? clusters[id] : unselected.cells[id - nc];
-        };
         for (const PieceUnion& j : joins) {
             std::vector<const CellIndices*> cells = {&clusters[j.anchor]};
             for (int id : j.pieces) cells.push_back(&pieceCells(id));
@@ -502,7 +501,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         pairs.resize(static_cast<std::size_t>(nt) * (nv + nj));
         std::vector<ClusterMatch> joined(nj);
         std::vector<WinnerTop> joined_top(nj);
-        std::vector<uint8_t> both(nj, 0);  // the winner explains both pieces
+        std::vector<uint8_t> every(nj, 0);  // the winner explains every piece
         arena.execute([&] {
             tbb::parallel_for(
                 nv, nv + nj, [&](int v) { views[v] = makeClusterView(scene, cellsOf(v), params); });
@@ -514,10 +513,10 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 if (!joined[j].assigned) return;
                 joined_top[j] = topOf(joined[j], v);
                 const double up = views[v].projection.towardSensor();
-                both[j] = explains(scene, joined_top[j], up, clusters[joins[j].anchor], params) &&
-                          std::all_of(joins[j].pieces.begin(), joins[j].pieces.end(), [&](int id) {
-                              return explains(scene, joined_top[j], up, pieceCells(id), params);
-                          });
+                every[j] = explains(scene, joined_top[j], up, clusters[joins[j].anchor], params) &&
+                           std::all_of(joins[j].pieces.begin(), joins[j].pieces.end(), [&](int id) {
+                               return explains(scene, joined_top[j], up, pieceCells(id), params);
+                           });
             });
         });
         // Per anchor in order, its union of most pieces, then lowest EF; each
@@ -527,16 +526,23 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         auto ef = [&](int j) { return joined[j].scores[joined[j].pick.template_index].error_mm; };
         std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
             if (joins[a].anchor != joins[b].anchor) return joins[a].anchor < joins[b].anchor;
-            if (both[a] != both[b]) return both[a] > both[b];
+            if (every[a] != every[b]) return every[a] > every[b];
             if (joins[a].pieces.size() != joins[b].pieces.size())
                 return joins[a].pieces.size() > joins[b].pieces.size();
-            return both[a] && ef(a) < ef(b);
+            return every[a] && ef(a) < ef(b);
         });
+        // The selected cluster s is a piece of the part matched with cluster c.
+        auto takePiece = [&](int c, int s) {
+            out.clusters[c].joined_clusters.push_back(s);
+            out.clusters[s].piece_of = c;
+            out.clusters[s].reason =
+                "a piece of the part matched with cluster " + std::to_string(c);
+        };
         std::vector<uint8_t> used(static_cast<std::size_t>(nc) + unselected.cells.size(), 0);
         for (int j : order) {
             const int c = joins[j].anchor;
             const std::vector<int>& pieces = joins[j].pieces;
-            if (!both[j] || used[c] ||
+            if (!every[j] || used[c] ||
                 std::any_of(pieces.begin(), pieces.end(), [&](int id) { return used[id]; }))
                 continue;
             used[c] = 1;
@@ -547,10 +553,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             for (int id : pieces) {
                 used[id] = 1;
                 if (id < nc) {
-                    m.joined_clusters.push_back(id);
-                    out.clusters[id].piece_of = c;
-                    out.clusters[id].reason =
-                        "a piece of the part matched with cluster " + std::to_string(c);
+                    takePiece(c, id);
                 } else {
                     m.joined_unselected.push_back(id - nc);
                     own.push_back(id - nc);
@@ -574,10 +577,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 }
                 const double up = views[chosen_view[c]].projection.towardSensor();
                 if (!explains(scene, tops[c], up, clusters[s], params)) continue;
-                m.joined_clusters.push_back(s);
-                out.clusters[s].piece_of = c;
-                out.clusters[s].reason =
-                    "a piece of the part matched with cluster " + std::to_string(c);
+                takePiece(c, s);
                 break;
             }
         }
