@@ -4,6 +4,8 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "tests/run_pickcell.h"
 #include "tests/temp_dir_test.h"
@@ -13,12 +15,36 @@ namespace {
 
 using testing::runPickcell;
 
-class Eval : public testing::TempDirTest {};
-
 nlohmann::json readJson(const std::string& path) {
     std::ifstream in(path);
     return nlohmann::json::parse(in);
 }
+
+class Eval : public testing::TempDirTest {
+  protected:
+    // eval on `scenes` scenes from `seed`, once with these matching options
+    // off and once with the defaults: both runs' output and eval.json.
+    struct OffOn {
+        testing::PickcellRun off, on;
+        nlohmann::json a, b;  // off, on
+    };
+    OffOn runOffAndOn(const std::vector<std::string>& options_off, int seed, int scenes) {
+        {
+            std::ofstream off(path("off.yaml"));
+            off << "matching:\n";
+            for (const std::string& o : options_off) off << "  " << o << ": false\n";
+        }
+        const std::string args = "eval --scenes " + std::to_string(scenes) + " --seed " +
+                                 std::to_string(seed) + " --templates " + path("templates") +
+                                 " --out " + path("out");
+        OffOn r;
+        r.off = runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
+        r.on = runPickcell(args + " --json " + path("on.json"));
+        r.a = readJson(path("off.json"));
+        r.b = readJson(path("on.json"));
+        return r;
+    }
+};
 
 TEST_F(Eval, ThreeScenesGiveConsistentFiguresAndTheSameMetricsTwice) {
     const std::string args = "eval --scenes 3 --seed 1 --clutter low --templates " +
@@ -70,18 +96,11 @@ class EvalOverrule : public Eval, public ::testing::WithParamInterface<Overrule>
 
 TEST_P(EvalOverrule, FindsAndPicksMorePartsWithoutFalsePicks) {
     const Overrule o = GetParam();
-    {
-        std::ofstream off(path("off.yaml"));
-        off << "matching:\n  " << o.option << ": false\n";
-        if (o.also_off) off << "  " << o.also_off << ": false\n";
-    }
-    const std::string args = "eval --scenes " + std::to_string(o.scenes) + " --seed " +
-                             std::to_string(o.seed) + " --templates " + path("templates") +
-                             " --out " + path("out");
-    const auto off =
-        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
-    const auto on = runPickcell(args + " --json " + path("on.json"));
-    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    std::vector<std::string> options_off = {o.option};
+    if (o.also_off) options_off.emplace_back(o.also_off);
+    const OffOn r = runOffAndOn(options_off, o.seed, o.scenes);
+    const auto &off = r.off, &on = r.on;
+    const nlohmann::json &a = r.a, &b = r.b;
     EXPECT_EQ(a[o.metric].get<int>(), 0) << off.output;
     EXPECT_GT(b[o.metric].get<int>(), 0) << on.output;
     EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
@@ -106,13 +125,9 @@ INSTANTIATE_TEST_SUITE_P(Options, EvalOverrule,
 // matcher joins unidentified touching pieces: more parts found, more clusters
 // identified, fewer unassigned, no false pick.
 TEST_F(Eval, JoiningTouchingPiecesFindsWholeParts) {
-    { std::ofstream(path("off.yaml")) << "matching:\n  join_neighbours: false\n"; }
-    const std::string args =
-        "eval --scenes 1 --seed 13 --templates " + path("templates") + " --out " + path("out");
-    const auto off =
-        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
-    const auto on = runPickcell(args + " --json " + path("on.json"));
-    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    const OffOn r = runOffAndOn({"join_neighbours"}, 13, 1);
+    const auto& on = r.on;
+    const nlohmann::json &a = r.a, &b = r.b;
     EXPECT_GT(b["pickable_found"].get<int>(), a["pickable_found"].get<int>()) << on.output;
     EXPECT_GT(b["joined_fragments"].get<int>(), a["joined_fragments"].get<int>());
     EXPECT_GT(b["identified"].get<int>(), a["identified"].get<int>());
