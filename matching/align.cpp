@@ -179,15 +179,18 @@ std::vector<CentredPose> coarseHypotheses(const PreparedTemplate& t, const Clust
     return out;
 }
 
-bool areasAllowOverlap(const PreparedTemplate& t, double cluster_footprint_mm2) {
+double overlapBoundFromAreas(const PreparedTemplate& t, double cluster_footprint_mm2) {
     // Any pose: N_A <= min(|T|, |C|) and W*H - N_NaN = |T u C| >= max(|T|, |C|), so
-    // OF (3) <= 100 min/max of the footprint areas. A pair this bound puts below
-    // the threshold (less a 5-point allowance for sampling) cannot be a
-    // candidate: most pairs of a database of different sizes.
-    if (!(t.footprint_mm2 > 0 && cluster_footprint_mm2 > 0)) return true;
-    const double bound = 100.0 * std::min(t.footprint_mm2, cluster_footprint_mm2) /
-                         std::max(t.footprint_mm2, cluster_footprint_mm2);
-    return bound >= t.min_overlap_percent - 5.0;
+    // OF (3) <= 100 min/max of the footprint areas.
+    if (!(t.footprint_mm2 > 0 && cluster_footprint_mm2 > 0)) return 100.0;
+    return 100.0 * std::min(t.footprint_mm2, cluster_footprint_mm2) /
+           std::max(t.footprint_mm2, cluster_footprint_mm2);
+}
+
+bool areasAllowOverlap(const PreparedTemplate& t, double cluster_footprint_mm2) {
+    // Below the threshold the pair cannot be a candidate: most pairs of a
+    // database of different sizes.
+    return overlapBoundFromAreas(t, cluster_footprint_mm2) >= t.min_overlap_percent - 5.0;
 }
 
 Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
@@ -198,7 +201,8 @@ Alignment alignTemplate(const PreparedTemplate& t, const ClusterView& cluster,
         return out;
     }
     if (!areasAllowOverlap(t, cluster.footprint_mm2)) {
-        out.message = "footprint areas bound OF below the threshold";
+        out.message = "footprint areas bound OF to " +
+                      std::to_string(overlapBoundFromAreas(t, cluster.footprint_mm2)) + " %";
         return out;
     }
     IcpOptions coarse_opt;

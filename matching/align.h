@@ -32,9 +32,12 @@ struct PreparedTemplate {
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 
-// False if footprint areas alone keep the template's OF on a cluster of this
-// footprint (mm^2, 0 = unknown) below its threshold, whatever the pose: such
-// a pair is not aligned (align.cpp says why the bound holds).
+// The highest OF (%) the template can reach on a cluster of this footprint
+// (mm^2), whatever the pose, from the areas alone (100 if either is unknown:
+// 0); align.cpp says why the bound holds.
+double overlapBoundFromAreas(const PreparedTemplate& t, double cluster_footprint_mm2);
+// False if that bound keeps the pair below the template's threshold (less a
+// 5-point allowance for sampling): such a pair is not aligned.
 bool areasAllowOverlap(const PreparedTemplate& t, double cluster_footprint_mm2);
 
 // Ranked (best first) initial poses, at most params.coarse_candidates.
