@@ -122,6 +122,8 @@ matching:
   max_error_mm: 1
   # candidates within this EF of the lowest are a tie, broken by the higher OF (0 = the paper's rule) ([0, 10] mm)
   ef_tie_mm: 0.02
+  # another part's candidate within this OF of the winner leaves the cluster unassigned (0 = off) ([0, 100] %)
+  ambiguity_margin_percent: 5
   # worker threads, 0 = all cores ([0, 256])
   threads: 0
   # order of the picks (highest | best)

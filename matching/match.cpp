@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -58,9 +59,17 @@ double overlapThreshold(const Template& t, const MatchingParams& params) {
     return t.min_overlap_percent.value_or(params.min_overlap_percent);
 }
 
-// Selection rule of method.md §4 for one cluster, and one rule beyond it: a
+// One decimal, for reasons.
+std::string fixed1(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f", x);
+    return text;
+}
+
+// Selection rule of method.md §4 for one cluster, and two rules beyond it: a
 // template whose aligned footprint the sensor saw through (cover_check.h) is
-// no candidate, whatever its OF and EF.
+// no candidate, whatever its OF and EF; a winner another part's candidate
+// nearly equals in OF is ambiguous (ambiguity_margin_percent).
 void rank(ClusterMatch& m, const std::vector<Template>& templates, const MatchingParams& params) {
     int best = -1;
     for (TemplateScore& s : m.scores) {
@@ -90,6 +99,20 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
                                   "(the sensor saw through an aligned template)"
                                 : "no template reaches the overlap threshold";
         return;
+    }
+    // A candidate of another part that explains nearly as much: which part
+    // this is cannot be told, so none is claimed.
+    if (params.ambiguity_margin_percent > 0.0) {
+        const double of_best = m.scores[best].overlap_percent;
+        for (const TemplateScore& s : m.scores) {
+            if (!s.candidate || templates[s.template_index].part == templates[best].part ||
+                s.overlap_percent < of_best - params.ambiguity_margin_percent)
+                continue;
+            m.reason = "ambiguous: " + templates[best].part + " (OF " + fixed1(of_best) +
+                       ") and " + templates[s.template_index].part + " (OF " +
+                       fixed1(s.overlap_percent) + ") both fit";
+            return;
+        }
     }
     const double max_ef = templates[best].max_error_mm.value_or(params.max_error_mm);
     if (m.scores[best].error_mm > max_ef) {

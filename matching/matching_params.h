@@ -14,6 +14,15 @@ struct MatchingParams {
     // Candidates whose EF is within this of the lowest are a tie (EF at the
     // range noise floor), broken by the higher OF, mm; 0 = the paper's rule.
     double ef_tie_mm = 0.02;
+    // The winner's part must explain clearly more than any other part's
+    // candidate: another part's candidate with an OF within this of the
+    // winner's (or above it) makes the identity ambiguous, and the cluster is
+    // left unassigned, %; 0 = off. A T part's half fits an L bracket's face
+    // as tightly (EF) as the T's own template fits it loosely. 100 scenes
+    // with templates at four yaws per face: wrong parts won at OF 1.4 below
+    // to 13 above the other part's; right parts led every other part's
+    // candidate by 5.3 or more (docs/evaluation.md).
+    double ambiguity_margin_percent = 5.0;
     int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
 
@@ -151,6 +160,10 @@ struct MatchingParams {
                  "candidates within this EF of the lowest are a tie, broken by the higher OF "
                  "(0 = the paper's rule)",
                  0.0, 10.0, "mm");
+        v.number("ambiguity_margin_percent", ambiguity_margin_percent,
+                 "another part's candidate within this OF of the winner leaves the cluster "
+                 "unassigned (0 = off)",
+                 0.0, 100.0, "%");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
         v.choice("pick_order", pick_order, "order of the picks", {"highest", "best"});
         v.number("cover_margin_mm", cover_margin_mm,

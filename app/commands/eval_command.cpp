@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -73,7 +74,17 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
     }
 }
 
-// -v: every matched cluster's outcome and every pick against the truth.
+// How far a part is tipped from lying on a face: the angle between the world's
+// vertical and the part axis closest to it (0 for a part flat on any face of a
+// box-like model; a diagnostic, not a measure of stable poses).
+double tiltDeg(const sim::PartTruth& t) {
+    const Eigen::Matrix3d R = t.T_world_part.linear();
+    const double c = R.row(2).cwiseAbs().maxCoeff();  // |z_world . axis_i|, best axis
+    return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
+}
+
+// -v: every matched cluster's outcome (with its part's tilt and visible
+// share) and every pick against the truth.
 void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
     logSplitParts(cycle, truth);
     for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
@@ -83,8 +94,14 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
         const int part = majorityPart(truth, sc.cells);
         double best_of = 0.0;
         for (const TemplateScore& ts : cm.scores) best_of = std::max(best_of, ts.overlap_percent);
+        std::string about = "(none)";
+        if (part >= 0) {
+            const sim::PartTruth& t = truth.parts[part];
+            about = fmt::format("{}, tilt {:.0f} deg, {:.0f} % visible{}", t.name, tiltDeg(t),
+                                100.0 * t.visible_fraction, t.pickable ? "" : ", covered");
+        }
         spdlog::debug("  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
-                      part < 0 ? "(none)" : truth.parts[part].name, cm.reason, best_of);
+                      about, cm.reason, best_of);
     }
     const std::vector<JudgedPick> judged = judgePicks(cycle, truth, EvaluationParams{});
     for (std::size_t i = 0; i < judged.size(); ++i) {

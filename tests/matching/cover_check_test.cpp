@@ -250,7 +250,36 @@ TEST(CoverCheck, EqualErrorsAreDecidedByTheOverlap) {
     EXPECT_EQ(m.clusters[0].scores[0].error_mm, m.clusters[0].scores[1].error_mm);
     EXPECT_EQ(m.clusters[0].pick.part, "square");
     params.ef_tie_mm = 0.0;  // the paper's rule alone: the first lowest EF
+    params.ambiguity_margin_percent = 0.0;
     EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "patch");
+}
+
+// Two parts whose templates explain a cluster alike (OFs within
+// ambiguity_margin_percent) leave it unassigned: which part it is cannot be
+// told, so no pick. A clearly smaller fit, or two templates of one part, do not.
+TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
+    const SquareScene s;
+    MatchingParams params = smallSceneParams();
+    const std::vector<Template> alike = {flatTemplate("square", 1, 20),
+                                         flatTemplate("tile", 2, 20)};
+    const MatchResult m = matchClusters(s.map, {s.part}, alike, params);
+    ASSERT_TRUE(m.ok) << m.message;
+    EXPECT_FALSE(m.clusters[0].assigned);
+    EXPECT_NE(m.clusters[0].reason.find("ambiguous"), std::string::npos) << m.clusters[0].reason;
+    EXPECT_TRUE(m.picks.empty());
+
+    const std::vector<Template> smaller = {flatTemplate("square", 1, 20),
+                                           flatTemplate("tile", 2, 18)};  // 18 x 18 of 20 x 20 cells
+    const MatchResult clear = matchClusters(s.map, {s.part}, smaller, params);
+    ASSERT_TRUE(clear.clusters[0].assigned) << clear.clusters[0].reason;
+    EXPECT_EQ(clear.clusters[0].pick.part, "square");
+
+    const std::vector<Template> one_part = {flatTemplate("square", 1, 20),
+                                            flatTemplate("square", 2, 20)};
+    EXPECT_TRUE(matchClusters(s.map, {s.part}, one_part, params).clusters[0].assigned);
+
+    params.ambiguity_margin_percent = 0.0;  // off: the ranking alone decides
+    EXPECT_TRUE(matchClusters(s.map, {s.part}, alike, params).clusters[0].assigned);
 }
 
 // Crowding: a surface higher than the part's outline close to it (a neighbour
