@@ -108,9 +108,9 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
             if (!s.candidate || templates[s.template_index].part == templates[best].part ||
                 s.overlap_percent < of_best - params.ambiguity_margin_percent)
                 continue;
-            m.reason = "ambiguous: " + templates[best].part + " (OF " + fixed1(of_best) +
-                       ") and " + templates[s.template_index].part + " (OF " +
-                       fixed1(s.overlap_percent) + ") both fit";
+            m.reason = "ambiguous: " + templates[best].part + " (OF " + fixed1(of_best) + ") and " +
+                       templates[s.template_index].part + " (OF " + fixed1(s.overlap_percent) +
+                       ") both fit";
             return;
         }
     }

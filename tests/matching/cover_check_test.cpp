@@ -268,8 +268,8 @@ TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
     EXPECT_NE(m.clusters[0].reason.find("ambiguous"), std::string::npos) << m.clusters[0].reason;
     EXPECT_TRUE(m.picks.empty());
 
-    const std::vector<Template> smaller = {flatTemplate("square", 1, 20),
-                                           flatTemplate("tile", 2, 18)};  // 18 x 18 of 20 x 20 cells
+    const std::vector<Template> smaller = {
+        flatTemplate("square", 1, 20), flatTemplate("tile", 2, 18)};  // 18 x 18 of 20 x 20 cells
     const MatchResult clear = matchClusters(s.map, {s.part}, smaller, params);
     ASSERT_TRUE(clear.clusters[0].assigned) << clear.clusters[0].reason;
     EXPECT_EQ(clear.clusters[0].pick.part, "square");
