@@ -124,6 +124,8 @@ matching:
   ef_tie_mm: 0.02
   # another part's candidate within this OF of the winner leaves the cluster unassigned (0 = off) ([0, 100] %)
   ambiguity_margin_percent: 5
+  # templates of the winner's part fitting as well must agree on the model origin within this, or no pick (0 = off) ([0, 100] mm)
+  pose_consensus_mm: 0.5
   # worker threads, 0 = all cores ([0, 256])
   threads: 0
   # order of the picks (highest | best)

@@ -59,6 +59,9 @@ double overlapThreshold(const Template& t, const MatchingParams& params) {
     return t.min_overlap_percent.value_or(params.min_overlap_percent);
 }
 
+// Rest poses whose model "up" directions are closer than this are one face.
+constexpr double kSameFaceRad = 5.0 * M_PI / 180.0;
+
 // One decimal, for reasons.
 std::string fixed1(double x) {
     char text[32];
@@ -202,6 +205,41 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
         if (explains(scene, top, up, unselected.cells[h], params)) return h;
     }
     return -1;
+}
+
+// Why the winner's pose is not determined by the data, empty if it is:
+// another template of its part scanned on the same face (made from the
+// model, so the model frames are one, with the same model axis up: the
+// face's scans at other yaws) fits as well (a candidate with EF within
+// ef_tie_mm) and puts the model origin more than pose_consensus_mm from the
+// winner's. The origin of a library part is its centre, which its
+// symmetries keep, so right poses of a symmetric part agree too. Templates
+// of different faces are not compared: two faces can look alike (a wedge's
+// top and bottom are both sloped rectangles) while one of the poses lies
+// partly below the plate.
+std::string poseUncertainReason(const ClusterMatch& m, const std::vector<Template>& templates,
+                                const MatchingParams& params) {
+    const int w = m.pick.template_index;
+    const Template& tw = templates[w];
+    if (params.pose_consensus_mm <= 0.0 || tw.silhouette.empty()) return "";
+    auto upInModel = [](const Template& t) {
+        return Eigen::Vector3d(t.T_template_model.linear().transpose() * Eigen::Vector3d::UnitZ());
+    };
+    const Eigen::Vector3d up = upInModel(tw);
+    const TemplateScore& sw = m.scores[w];
+    const Eigen::Vector3d origin = sw.T_world_part * tw.T_template_model.translation();
+    for (const TemplateScore& s : m.scores) {
+        const Template& t = templates[s.template_index];
+        if (!s.candidate || s.template_index == w || t.part != tw.part || t.silhouette.empty() ||
+            upInModel(t).dot(up) < std::cos(kSameFaceRad) ||
+            s.error_mm > sw.error_mm + params.ef_tie_mm)
+            continue;
+        const double apart = (s.T_world_part * t.T_template_model.translation() - origin).norm();
+        if (apart > params.pose_consensus_mm)
+            return "pose uncertain: templates " + std::to_string(tw.id) + " and " +
+                   std::to_string(t.id) + " fit alike " + fixed1(apart) + " mm apart";
+    }
+    return "";
 }
 
 // Why an identified part must not be picked (something lies or may lie over
@@ -410,6 +448,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             m.reason = reason;
         } else if (m.at_edge) {
             m.reason = "at the edge of the scan: the part may be cut";
+        } else if (std::string why = poseUncertainReason(m, templates, params); !why.empty()) {
+            m.pose_uncertain = true;
+            m.reason = std::move(why);
         }
     };
     // The winner's top surface per footprint cell, for the piece tests.
@@ -471,7 +512,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         judge(m, v, -1,
               winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part),
               views[v].projection.towardSensor(), {h}, true);
-        if (!m.covered && !m.at_edge)
+        if (!m.covered && !m.at_edge && !m.pose_uncertain)
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
     };
     arena.execute([&] {
@@ -617,7 +658,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     }
     for (int h = 0; h < nr; ++h) {
         ClusterMatch& m = reviewed[h];
-        if (taken[h] || !m.assigned || m.covered || m.at_edge) continue;
+        if (taken[h] || !m.assigned || m.covered || m.at_edge || m.pose_uncertain) continue;
         m.pick.cluster = static_cast<int>(out.clusters.size());
         chosen_view.push_back(nc + nu + h);
         out.clusters.push_back(std::move(m));
@@ -625,7 +666,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
 
     for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
         ClusterMatch& m = out.clusters[c];
-        if (!m.assigned || m.covered || m.at_edge) continue;
+        if (!m.assigned || m.covered || m.at_edge || m.pose_uncertain) continue;
         const int v = chosen_view[c], t = m.pick.template_index;
         // Fragments of one part split by segmentation align to the same pose:
         // one pick per part, from its largest fragment.

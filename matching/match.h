@@ -53,6 +53,9 @@ struct ClusterMatch {
     bool covered = true;    // something lies (or may lie, unseen) over the identified part: no pick
     bool at_edge = true;    // the cluster touches the scan's edge (may be cut): no pick
     int same_part_as = -1;  // another cluster of the same part carries its pick
+    // Another template of the part fits as well at a pose too far from the
+    // winner's (MatchingParams::pose_consensus_mm): identified, no pick.
+    bool pose_uncertain = false;
     // The match is of the cluster together with all its fragments (one part
     // split by segmentation): scores, pick and disparity are the union's.
     bool joined_fragments = false;
@@ -80,7 +83,7 @@ struct ClusterMatch {
     int dark_contact_cells = 0;
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
-    Pick pick;  // meaningful only if assigned; a pick if also neither covered nor at_edge
+    Pick pick;  // meaningful if assigned; a pick if also not covered, at_edge or pose_uncertain
     DisparityMap disparity;  // of the winning template
 };
 

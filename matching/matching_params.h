@@ -23,6 +23,14 @@ struct MatchingParams {
     // to 13 above the other part's; right parts led every other part's
     // candidate by 5.3 or more (docs/evaluation.md).
     double ambiguity_margin_percent = 5.0;
+    // A winner made from a model is picked only if every other template of
+    // its part and face (its scans at other yaws) that fits as well
+    // (candidate, EF within ef_tie_mm) puts the model's origin within this of
+    // the winner's: else the data do not fix
+    // the pose (an L bracket on both arm tips slides along its ridge: four
+    // scans of it at four yaws, EF 0.043 mm each, 0.4-1.3 mm off the truth),
+    // mm; 0 = off.
+    double pose_consensus_mm = 0.5;
     int threads = 0;                     // worker threads, 0 = all cores
     std::string pick_order = "highest";  // highest: topmost part first; best: lowest EF first
 
@@ -164,6 +172,10 @@ struct MatchingParams {
                  "another part's candidate within this OF of the winner leaves the cluster "
                  "unassigned (0 = off)",
                  0.0, 100.0, "%");
+        v.number("pose_consensus_mm", pose_consensus_mm,
+                 "templates of the winner's part fitting as well must agree on the model origin "
+                 "within this, or no pick (0 = off)",
+                 0.0, 100.0, "mm");
         v.number("threads", threads, "worker threads, 0 = all cores", 0, 256, "");
         v.choice("pick_order", pick_order, "order of the picks", {"highest", "best"});
         v.number("cover_margin_mm", cover_margin_mm,

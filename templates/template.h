@@ -45,6 +45,11 @@ struct Template {
     // neighbour leaning over a flank the scan never saw is still found.
     std::vector<Eigen::Vector3f> silhouette;
     Symmetry symmetry;
+    // Pose of the part's model frame (CAD) in the template frame, for
+    // templates made from a model (those with a silhouette: all of a part's
+    // then share the model frame); identity for taught scans, whose frame is
+    // the model's.
+    Eigen::Isometry3d T_template_model = Eigen::Isometry3d::Identity();
     std::vector<Eigen::Isometry3d> grasps;  // T_part_grasp, template frame, mm
     // Per-template overrides of MatchingParams' thresholds.
     std::optional<double> min_overlap_percent;

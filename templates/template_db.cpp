@@ -147,7 +147,7 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
     if (n["model_pose"]) {
         const auto pose = parseGrasp(n["model_pose"].as<std::string>(""));
         if (!pose) badEntry(index, k, n, "'model_pose' is not x,y,z,roll,pitch,yaw");
-        e.T_template_model = *pose;
+        e.tmpl.T_template_model = *pose;
     }
     try {
         if (n["min_overlap_percent"])
@@ -364,8 +364,8 @@ void TemplateDatabase::writeIndex() const {
             out << YAML::Key << "silhouette_checksum_fnv1a64" << YAML::Value
                 << fnv1a64Hex(s_bytes.data(), s_bytes.size());
         }
-        if (!e.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
-            out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.T_template_model);
+        if (!e.tmpl.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
+            out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.tmpl.T_template_model);
         }
         out << YAML::Key << "source" << YAML::Value << e.source;
         out << YAML::Key << "created" << YAML::Value << e.created;

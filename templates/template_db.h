@@ -23,9 +23,6 @@ struct TemplateEntry {
     std::string source;           // recording or mesh it was taught from
     std::string created;          // ISO 8601 UTC
     std::string pickcell_version;
-    // Pose of the part's model frame (CAD) in the template frame, for templates
-    // made from a model; identity for taught scans, whose frame is the model's.
-    Eigen::Isometry3d T_template_model = Eigen::Isometry3d::Identity();
 };
 
 class TemplateDatabase {

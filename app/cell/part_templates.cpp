@@ -18,6 +18,99 @@ struct Face {
     std::vector<Eigen::Isometry3d> poses;
 };
 
+// The rotations of the part frame that leave the part unchanged: products of
+// one rotation per declared symmetry (a continuous one sampled every degree,
+// finer than any face tolerance). For the library's parts (one axis, or an
+// axis and a flip about a perpendicular one, or three 2-fold axes) the
+// products are the whole group.
+std::vector<Eigen::Matrix3d> symmetryRotations(const std::vector<sim::Symmetry>& symmetries) {
+    std::vector<Eigen::Matrix3d> group = {Eigen::Matrix3d::Identity()};
+    for (const sim::Symmetry& s : symmetries) {
+        const int n = s.kind == sim::Symmetry::Kind::kContinuous ? 360 : std::max(1, s.order);
+        std::vector<Eigen::Matrix3d> next;
+        for (const Eigen::Matrix3d& g : group) {
+            for (int k = 0; k < n; ++k)
+                next.push_back(
+                    g *
+                    Eigen::AngleAxisd(2 * M_PI * k / n, s.axis.normalized()).toRotationMatrix());
+        }
+        group = std::move(next);
+    }
+    return group;
+}
+
+// Two rests are one face when a symmetry of the part maps one "up" direction
+// (in the part frame) within `tolerance_deg` of the other: a knob lying on
+// its side rolled by any angle shows the same surface, and so does a box
+// turned upside down. Without it the drops of one face split into several
+// and crowd a real face out of the most frequent ones.
+bool sameFace(const Eigen::Vector3d& up_a, const Eigen::Vector3d& up_b,
+              const std::vector<Eigen::Matrix3d>& symmetry, double tolerance_deg) {
+    const double min_cos = std::cos(tolerance_deg * kDegToRad);
+    return std::any_of(symmetry.begin(), symmetry.end(),
+                       [&](const Eigen::Matrix3d& g) { return (g * up_a).dot(up_b) > min_cos; });
+}
+
+// The rest pose turned about the vertical through the part origin by
+// k 360 / (n m) degrees, k = 0 .. n - 1, where m is the order of the part's
+// vertical symmetry at rest and n = ceil(yaws / m): the turns span one
+// symmetry sector. One pose if the symmetry is continuous.
+std::vector<Eigen::Isometry3d> yawVariants(const Eigen::Isometry3d& rest,
+                                           const std::vector<sim::Symmetry>& symmetries, int yaws) {
+    const Symmetry s = templateSymmetry(symmetries, rest);
+    if (s.kind == Symmetry::Kind::kContinuous || yaws <= 1) return {rest};
+    const int order = s.kind == Symmetry::Kind::kCyclic ? std::max(1, s.order) : 1;
+    const int n = std::max(1, (yaws + order - 1) / order);
+    std::vector<Eigen::Isometry3d> out;
+    for (int k = 0; k < n; ++k) {
+        Eigen::Isometry3d T = rest;
+        T.linear() =
+            Eigen::AngleAxisd(2 * M_PI * k / (n * order), Eigen::Vector3d::UnitZ()) * rest.linear();
+        out.push_back(T);
+    }
+    return out;
+}
+
+// The template of `part` resting alone at `rest`: scanned by the simulated
+// sensor and segmented with the cell's parameters. False (and `error`) if the
+// render fails or gives no cluster.
+bool scanRest(const sim::PartModel& part, const sim::PartLibrary& library,
+              const Eigen::Isometry3d& rest, const sim::SensorParams& sensor,
+              const PlateModel& plate, const SegmentationParams& seg, uint64_t seed,
+              PartTemplate& pt, std::string& error) {
+    sim::Scene scene;
+    scene.parts.push_back({part.name, rest});
+    const sim::RenderResult scan = sim::render(scene, library, sensor, seed + 104729);
+    if (!scan.ok) {
+        error = "render of part '" + part.name + "' failed: " + scan.message;
+        return false;
+    }
+    const RangeMap map = toRangeMap(scan.recording);
+    const SegmentationResult s = segment(map, plate, seg);
+    // The part is alone: every cluster is the part. A part with steps (a T
+    // upside down, a standing bracket) falls apart into several clusters at
+    // its walls; the template must be all of them, or the matcher would
+    // mistake a fragment for the whole and could not see what lies over the
+    // rest (matching/cover_check.h).
+    CellIndices cells;
+    for (const SegmentedCluster& c : s.clusters) {
+        cells.insert(cells.end(), c.cells.begin(), c.cells.end());
+    }
+    std::sort(cells.begin(), cells.end());
+    if (!s.ok || cells.empty()) {
+        error = "part '" + part.name + "' gave no cluster on one face: " + s.message;
+        return false;
+    }
+    pt.entry.tmpl.part = part.name;
+    pt.entry.tmpl.T_template_model = rest;
+    pt.entry.tmpl.map = cutCluster(map, cells);
+    // From the model, what the scan cannot give: the whole silhouette.
+    pt.entry.tmpl.silhouette = sim::topSilhouette(part, rest, map);
+    pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, rest);
+    pt.entry.source = "model '" + part.name + "' via the simulated sensor";
+    return true;
+}
+
 }  // namespace
 
 RangeMap cutCluster(const RangeMap& map, const CellIndices& cells) {
@@ -76,13 +169,14 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
 
     // 1. Resting faces: where world "up" points in the part frame after a drop.
     std::vector<Face> faces;
+    const std::vector<Eigen::Matrix3d> symmetry = symmetryRotations(part.symmetries);
     for (int k = 0; k < params.drops; ++k) {
         const sim::SceneResult s = sim::generateScene(library, drop, seed + 7919 * k, {part.name});
         if (!s.settled || s.scene.parts.size() != 1) continue;
         const Eigen::Isometry3d& T = s.scene.parts.front().T_world_part;
         const Eigen::Vector3d up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
         auto same = std::find_if(faces.begin(), faces.end(), [&](const Face& f) {
-            return f.up_in_part.dot(up) > std::cos(params.same_face_deg * kDegToRad);
+            return sameFace(f.up_in_part, up, symmetry, params.same_face_deg);
         });
         if (same == faces.end()) {
             faces.push_back({up, {T}});
@@ -97,50 +191,28 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
     std::stable_sort(faces.begin(), faces.end(),
                      [](const Face& a, const Face& b) { return a.poses.size() > b.poses.size(); });
 
-    // 2. One scan per face; its clusters are the template.
+    // 2. One scan per face and yaw; its clusters are the template.
+    int faces_kept = 0;
     for (const Face& f : faces) {
-        if (static_cast<int>(out.templates.size()) >= params.max_faces) break;
+        if (faces_kept >= params.max_faces) break;
         if (f.poses.size() < params.min_face_share * params.drops) break;
-        sim::Scene scene;
-        scene.parts.push_back({part.name, f.poses.front()});
-        const sim::RenderResult scan = sim::render(scene, library, sensor, seed + 104729);
-        if (!scan.ok) {
-            out.message = "render of part '" + part.name + "' failed: " + scan.message;
-            return out;
+        ++faces_kept;
+        for (const Eigen::Isometry3d& rest :
+             yawVariants(f.poses.front(), part.symmetries, params.yaws_per_face)) {
+            PartTemplate pt;
+            if (!scanRest(part, library, rest, sensor, plate, seg, seed, pt, out.message))
+                return out;
+            pt.drops_on_face = static_cast<int>(f.poses.size());
+            pt.entry.face = "face-" + std::to_string(faces_kept) + " (" +
+                            std::to_string(f.poses.size()) + "/" + std::to_string(params.drops) +
+                            " drops)";
+            out.templates.push_back(std::move(pt));
         }
-        const RangeMap map = toRangeMap(scan.recording);
-        const SegmentationResult s = segment(map, plate, seg);
-        // The part is alone: every cluster is the part. A part with steps
-        // (a T upside down, a standing bracket) falls apart into several
-        // clusters at its walls; the template must be all of them, or the
-        // matcher would mistake a fragment for the whole and could not see
-        // what lies over the rest (matching/cover_check.h).
-        CellIndices cells;
-        for (const SegmentedCluster& c : s.clusters) {
-            cells.insert(cells.end(), c.cells.begin(), c.cells.end());
-        }
-        std::sort(cells.begin(), cells.end());
-        if (!s.ok || cells.empty()) {
-            out.message = "part '" + part.name + "' gave no cluster on one face: " + s.message;
-            return out;
-        }
-        PartTemplate pt;
-        pt.entry.T_template_model = f.poses.front();
-        pt.drops_on_face = static_cast<int>(f.poses.size());
-        pt.entry.tmpl.part = part.name;
-        pt.entry.tmpl.map = cutCluster(map, cells);
-        // From the model, what the scan cannot give: the whole silhouette.
-        pt.entry.tmpl.silhouette = sim::topSilhouette(part, f.poses.front(), map);
-        pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, f.poses.front());
-        pt.entry.face = "face-" + std::to_string(out.templates.size() + 1) + " (" +
-                        std::to_string(f.poses.size()) + "/" + std::to_string(params.drops) +
-                        " drops)";
-        pt.entry.source = "model '" + part.name + "' via the simulated sensor";
-        out.templates.push_back(std::move(pt));
     }
     out.ok = true;
-    out.message = std::to_string(out.templates.size()) + " faces of '" + part.name + "' from " +
-                  std::to_string(params.drops) + " drops";
+    out.message = std::to_string(faces_kept) + " faces (" + std::to_string(out.templates.size()) +
+                  " templates) of '" + part.name + "' from " + std::to_string(params.drops) +
+                  " drops";
     return out;
 }
 

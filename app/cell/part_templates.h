@@ -16,21 +16,29 @@
 namespace pickcell {
 
 struct FaceSearchParams {
-    int drops = 16;               // single-part drops to find the resting faces
-    double same_face_deg = 20.0;  // "up" directions closer than this are one face
-    // Most frequent faces kept. 4, not 3: an L bracket lying on its side (the
-    // L seen from above) is its fourth face in single drops but common in a
-    // bin; `eval --scenes 100 --seed 1`, 3 -> 4: identification 79.9 ->
-    // 82.2 %, picks 414 -> 430, false picks the same 5 (held-out seeds
-    // 2001-2050: 81.0 -> 83.1 %, 213 -> 221, the same 4). 5 faces with a
-    // 5 % share: 83.8 %, but 3 more false picks (knob heads taken for a disc
-    // face).
-    int max_faces = 4;
+    // Single-part drops to find the resting faces: 64, so that a face seen in
+    // a tenth of them (an upright knob, 11 of 64) is found at all.
+    int drops = 64;
+    // "Up" directions (part frame) closer than this, after any symmetry of
+    // the part, are one face: a knob on its side rolled by any angle, a box
+    // upside down. Without the symmetries one face split into several and
+    // crowded real faces out (16 drops: four "faces" of a knob on its side,
+    // no upright knob).
+    double same_face_deg = 20.0;
+    int max_faces = 8;            // most frequent faces kept
     double min_face_share = 0.1;  // a face seen in fewer drops than this share is dropped
+    // Scans per face, the rest turned about the vertical by 360 / n degrees
+    // (n = this divided by the order of a vertical symmetry; one scan if it is
+    // continuous). A tall part's self-shadow falls on a different side of it
+    // at each yaw, and a template scanned at one yaw matches the part at
+    // another poorly (a knob on its side: OF 50-58 % at some yaws).
+    // `eval --scenes 100 --seed 1`, with the faces above, 1 -> 4 scans:
+    // see docs/evaluation.md ("Templates of simulated parts").
+    int yaws_per_face = 4;
 };
 
 struct PartTemplate {
-    TemplateEntry entry;  // ready for TemplateDatabase::add; T_template_model = rest pose
+    TemplateEntry entry;  // ready for TemplateDatabase::add; tmpl.T_template_model = rest pose
     int drops_on_face = 0;
 };
 
@@ -42,7 +50,7 @@ struct PartTemplatesResult {
 
 // One template per stable face of `part` (a PartLibrary part or a loaded mesh).
 // The template's points are in the global frame at the resting pose, so the
-// entry's T_template_model is that pose and T_world_template * T_template_model
+// entry's tmpl.T_template_model is that pose and T_world_template * T_template_model
 // is the model's pose in a scene.
 PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorParams& sensor,
                                   const PlateModel& plate, const SegmentationParams& seg,

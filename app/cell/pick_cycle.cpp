@@ -55,7 +55,7 @@ CellModels modelsFrom(const TemplateDatabase& db, const PlateModel& plate) {
     m.plate = plate;
     for (const TemplateEntry& e : db.entries()) {
         m.templates.push_back(e.tmpl);
-        m.T_template_model.push_back(e.T_template_model);
+        m.T_template_model.push_back(e.tmpl.T_template_model);
     }
     return m;
 }
@@ -219,11 +219,13 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
         clusters[k]["assigned"] = cm.assigned;
         clusters[k]["reason"] = cm.reason;
         if (cm.assigned) {
-            overlay_clusters[k].state = cm.covered || cm.at_edge || cm.same_part_as >= 0
-                                            ? OverlayCluster::State::kOccluded
-                                            : OverlayCluster::State::kPicked;
+            overlay_clusters[k].state =
+                cm.covered || cm.at_edge || cm.pose_uncertain || cm.same_part_as >= 0
+                    ? OverlayCluster::State::kOccluded
+                    : OverlayCluster::State::kPicked;
             clusters[k]["covered"] = cm.covered;
             clusters[k]["at_edge"] = cm.at_edge;
+            clusters[k]["pose_uncertain"] = cm.pose_uncertain;
             clusters[k]["covered_cells"] = cm.pick.covered_cells;
             clusters[k]["part"] = cm.pick.part;
             clusters[k]["overlap_percent"] = round4(cm.pick.overlap_percent);

@@ -16,6 +16,7 @@
 #include "app/cell/part_templates.h"
 #include "app/cell/pick_cycle.h"
 #include "app/cell/sim_bin.h"
+#include "app/cell/truth_check.h"
 #include "app/commands/command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -83,9 +84,29 @@ double tiltDeg(const sim::PartTruth& t) {
     return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
 }
 
+// Every candidate template of the true part with its pose error, the
+// winner marked: do the scans of one face agree (pose_consensus_mm)?
+void logCandidatePoses(const ClusterMatch& cm, const sim::PartTruth& truth,
+                       const CellModels& models) {
+    std::string line;
+    for (const TemplateScore& ts : cm.scores) {
+        const int t = ts.template_index;
+        if (!ts.candidate || models.templates[t].part != truth.name) continue;
+        const PoseError e = poseError(ts.T_world_part * models.T_template_model[t],
+                                      truth.T_world_part, truth.symmetries);
+        line +=
+            fmt::format(" [#{} OF {:.1f} EF {:.3f}: {:.2f} mm {:.2f} deg{}]",
+                        models.templates[t].id, ts.overlap_percent, ts.error_mm, e.translation_mm,
+                        e.rotation_deg, t == cm.pick.template_index ? " winner" : "");
+    }
+    spdlog::debug("    candidates of {}:{}", truth.name, line);
+}
+
 // -v: every matched cluster's outcome (with its part's tilt and visible
-// share) and every pick against the truth.
-void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
+// share, and the poses of its part's candidates) and every pick against the
+// truth.
+void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth,
+                    const CellModels& models) {
     logSplitParts(cycle, truth);
     for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = cycle.matching.clusters[m];
@@ -102,6 +123,7 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
         }
         spdlog::debug("  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
                       about, cm.reason, best_of);
+        if (cm.assigned && part >= 0) logCandidatePoses(cm, truth.parts[part], models);
     }
     const std::vector<JudgedPick> judged = judgePicks(cycle, truth, EvaluationParams{});
     for (std::size_t i = 0; i < judged.size(); ++i) {
@@ -224,7 +246,8 @@ Command addEvalCommand(CLI::App& app) {
                 score.cycle_ms,
                 cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
             std::fflush(stdout);
-            if (spdlog::should_log(spdlog::level::debug)) logSceneDetail(cycle, rendered.truth);
+            if (spdlog::should_log(spdlog::level::debug))
+                logSceneDetail(cycle, rendered.truth, models);
             // A scene with a false pick is kept, to be replayed and looked at.
             if (!score.false_picks.empty() || !cycle.ok) {
                 const fs::path dir = out / "failures" / ("seed-" + std::to_string(seed));

@@ -18,6 +18,8 @@ pickcell_add_cli_test(cli_test.cpp pickcell_core)
 # `pickcell demo` (GigE Vision on loopback).
 pickcell_add_cli_test(demo_test.cpp pickcell_core NETNS)
 pickcell_add_test(evaluation_test.cpp pickcell_cell)
+# Templates of simulated parts: faces up to symmetry, yaw variants.
+pickcell_add_test(part_templates_test.cpp pickcell_cell)
 # `pickcell eval --scenes 3`: the harness end to end on simulated scenes.
 pickcell_add_cli_test(eval_test.cpp pickcell_core)
 # `pickcell sim serve` as a process with arv-tool-0.8 and `pickcell scan` as clients.

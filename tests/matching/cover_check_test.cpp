@@ -269,7 +269,7 @@ TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
     EXPECT_TRUE(m.picks.empty());
 
     const std::vector<Template> smaller = {
-        flatTemplate("square", 1, 20), flatTemplate("tile", 2, 18)};  // 18 x 18 of 20 x 20 cells
+        flatTemplate("square", 1, 20), flatTemplate("tile", 2, 18)};  // 20 x 18 of 20 x 20 cells
     const MatchResult clear = matchClusters(s.map, {s.part}, smaller, params);
     ASSERT_TRUE(clear.clusters[0].assigned) << clear.clusters[0].reason;
     EXPECT_EQ(clear.clusters[0].pick.part, "square");
@@ -280,6 +280,37 @@ TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
 
     params.ambiguity_margin_percent = 0.0;  // off: the ranking alone decides
     EXPECT_TRUE(matchClusters(s.map, {s.part}, alike, params).clusters[0].assigned);
+}
+
+// Two templates of one part made from its model that fit alike yet place the
+// model 2 mm apart: the data do not fix the pose, so no pick
+// (pose_consensus_mm). Placing it alike, they agree and the part is picked.
+TEST(CoverCheck, TemplatesOfAPartThatDisagreeOnThePoseGiveNoPick) {
+    const SquareScene s;
+    MatchingParams params = smallSceneParams();
+    params.ambiguity_margin_percent = 0.0;
+    auto fromModel = [](int id, double origin_x_mm) {
+        Template t = flatTemplate("square", id, 20);
+        t.silhouette = templatePoints(t);  // made from a model: the frames are shared
+        t.T_template_model =
+            Eigen::Translation3d(5.0 + origin_x_mm, 5.0, 0.0) * Eigen::Isometry3d::Identity();
+        return t;
+    };
+    const std::vector<Template> disagree = {fromModel(1, 0.0), fromModel(2, 2.0)};
+    const MatchResult m = matchClusters(s.map, {s.part}, disagree, params);
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_TRUE(m.clusters[0].pose_uncertain);
+    EXPECT_NE(m.clusters[0].reason.find("pose uncertain"), std::string::npos)
+        << m.clusters[0].reason;
+    EXPECT_TRUE(m.picks.empty());
+
+    const std::vector<Template> agree = {fromModel(1, 0.0), fromModel(2, 0.2)};
+    const MatchResult a = matchClusters(s.map, {s.part}, agree, params);
+    EXPECT_FALSE(a.clusters[0].pose_uncertain) << a.clusters[0].reason;
+    EXPECT_EQ(a.picks.size(), 1u);
+
+    params.pose_consensus_mm = 0.0;  // off
+    EXPECT_EQ(matchClusters(s.map, {s.part}, disagree, params).picks.size(), 1u);
 }
 
 // Crowding: a surface higher than the part's outline close to it (a neighbour

@@ -61,7 +61,7 @@ TEST_F(FromMeshMatch, TemplatesOfAMeshFindItInSimulatedScans) {
     ASSERT_FALSE(db.entries().empty());
     // The most frequent face's rest pose, moved on the plate and turned about
     // the vertical through the part: still a pose the part rests in.
-    const Eigen::Isometry3d T_rest = db.entries().front().T_template_model;
+    const Eigen::Isometry3d T_rest = db.entries().front().tmpl.T_template_model;
     const Eigen::Vector3d c0(T_rest.translation().x(), T_rest.translation().y(), 0.0);
     std::vector<Eigen::Isometry3d> truth;
     for (const auto& [x, y, yaw_deg] :

@@ -52,7 +52,7 @@ TEST_F(Database, AddAndReopenKeepsEverything) {
         e.tmpl = washer();
         e.face = "top";
         e.source = "scans/washer";
-        e.T_template_model = *parseGrasp("10,20,3,0,40,45");
+        e.tmpl.T_template_model = *parseGrasp("10,20,3,0,40,45");
         EXPECT_EQ(db.add(e), 1);
         e.tmpl.part = "hex nut";
         e.tmpl.grasps.clear();
@@ -79,7 +79,7 @@ TEST_F(Database, AddAndReopenKeepsEverything) {
     ASSERT_EQ(a.tmpl.grasps.size(), 1u);
     EXPECT_TRUE(a.tmpl.grasps[0].isApprox(original.grasps[0], 1e-9));
     EXPECT_EQ(a.tmpl.min_overlap_percent, 80.0);
-    EXPECT_TRUE(a.T_template_model.isApprox(*parseGrasp("10,20,3,0,40,45"), 1e-12));
+    EXPECT_TRUE(a.tmpl.T_template_model.isApprox(*parseGrasp("10,20,3,0,40,45"), 1e-12));
     EXPECT_EQ(db.entries()[1].file, "hex_nut-2.pcd");
     EXPECT_EQ(db.templates()[1].symmetry.order, 6);
 }
