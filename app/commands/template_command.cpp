@@ -18,7 +18,7 @@ namespace {
 
 struct TemplateOptions {
     std::string db, part, from, plate, config, mesh, faces = "stable", symmetry = "none";
-    int cluster = -1, id = 0;
+    int cluster = -1, id = 0, yaws = FaceSearchParams{}.yaws_per_face;
     std::vector<std::string> grasps;
     uint64_t seed = 1;
     double error_margin_mm = TemplateCheckParams{}.error_margin_mm;
@@ -79,6 +79,7 @@ int addFromMesh(const TemplateOptions& o) {
     const PlateFit plate = simulatedPlate(sensor, config.plate, o.seed);
     if (!plate.ok) throw Error("template from-mesh: " + plate.message);
     FaceSearchParams faces;
+    faces.yaws_per_face = o.yaws;
     if (o.faces == "all") {
         faces.max_faces = 100;
         faces.min_face_share = 0.0;
@@ -199,6 +200,11 @@ Command addTemplateCommand(CLI::App& app) {
         ->check(CLI::ExistingFile);
     mesh->add_option("--faces", o->faces, "stable: the most frequent faces; all: every face found")
         ->check(CLI::IsMember({"stable", "all"}))
+        ->capture_default_str();
+    mesh->add_option("--yaws", o->yaws,
+                     "Scans per face, turned about the vertical (fewer if a vertical symmetry "
+                     "makes them alike)")
+        ->check(CLI::Range(1, 36))
         ->capture_default_str();
     mesh->add_option("--seed", o->seed, "Seed of the drops")->capture_default_str();
     mesh->add_option("--config", o->config, "cell.yaml")->check(CLI::ExistingFile);

@@ -59,6 +59,13 @@ TEST_F(FromMeshMatch, TemplatesOfAMeshFindItInSimulatedScans) {
     ASSERT_EQ(mesh.exit_code, 0) << mesh.output;
     const TemplateDatabase db = TemplateDatabase::open(path("db"));
     ASSERT_FALSE(db.entries().empty());
+    // The wedge has no symmetry: every face was scanned at the 4 default yaws;
+    // --yaws 1 gives one scan per face.
+    EXPECT_EQ(db.entries().size() % 4, 0u);
+    const auto one = testing::runPickcell("template from-mesh --db " + path("db1") +
+                                          " --part wedge --yaws 1 --mesh " + kMesh);
+    ASSERT_EQ(one.exit_code, 0) << one.output;
+    EXPECT_EQ(TemplateDatabase::open(path("db1")).entries().size(), db.entries().size() / 4);
     // The most frequent face's rest pose, moved on the plate and turned about
     // the vertical through the part: still a pose the part rests in.
     const Eigen::Isometry3d T_rest = db.entries().front().tmpl.T_template_model;
