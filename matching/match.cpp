@@ -512,7 +512,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         judge(m, v, -1,
               winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part),
               views[v].projection.towardSensor(), {h}, true);
-        if (!m.covered && !m.at_edge && !m.pose_uncertain)
+        if (!m.withheld())
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
     };
     arena.execute([&] {
@@ -658,7 +658,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     }
     for (int h = 0; h < nr; ++h) {
         ClusterMatch& m = reviewed[h];
-        if (taken[h] || !m.assigned || m.covered || m.at_edge || m.pose_uncertain) continue;
+        if (taken[h] || !m.assigned || m.withheld()) continue;
         m.pick.cluster = static_cast<int>(out.clusters.size());
         chosen_view.push_back(nc + nu + h);
         out.clusters.push_back(std::move(m));
@@ -666,7 +666,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
 
     for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
         ClusterMatch& m = out.clusters[c];
-        if (!m.assigned || m.covered || m.at_edge || m.pose_uncertain) continue;
+        if (!m.assigned || m.withheld()) continue;
         const int v = chosen_view[c], t = m.pick.template_index;
         // Fragments of one part split by segmentation align to the same pose:
         // one pick per part, from its largest fragment.

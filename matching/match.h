@@ -83,8 +83,12 @@ struct ClusterMatch {
     int dark_contact_cells = 0;
     std::string reason = "not matched";
     std::vector<TemplateScore> scores;  // one per template, in template order
-    Pick pick;  // meaningful if assigned; a pick if also not covered, at_edge or pose_uncertain
-    DisparityMap disparity;  // of the winning template
+    Pick pick;                          // meaningful if assigned; a pick if also !withheld()
+    DisparityMap disparity;             // of the winning template
+
+    // Identified or not, a reason not to pick it: covered, at the edge or
+    // its pose uncertain.
+    bool withheld() const { return covered || at_edge || pose_uncertain; }
 };
 
 struct MatchResult {

@@ -1,5 +1,6 @@
 #include "sim/parts.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <sstream>
@@ -162,6 +163,23 @@ Piece standUp(Piece p) {
 }
 
 }  // namespace
+
+std::vector<Eigen::Matrix3d> discreteSymmetryGroup(const std::vector<Symmetry>& symmetries) {
+    std::vector<Eigen::Matrix3d> group = {Eigen::Matrix3d::Identity()};
+    for (std::size_t k = 0; k < group.size() && group.size() < 200; ++k) {
+        for (const Symmetry& s : symmetries) {
+            if (s.kind != Symmetry::Kind::kDiscrete) continue;
+            const Eigen::Matrix3d g =
+                group[k] *
+                Eigen::AngleAxisd(2 * M_PI / s.order, s.axis.normalized()).toRotationMatrix();
+            const bool known =
+                std::any_of(group.begin(), group.end(),
+                            [&](const Eigen::Matrix3d& h) { return (h - g).norm() < 1e-6; });
+            if (!known) group.push_back(g);
+        }
+    }
+    return group;
+}
 
 std::string toString(const std::vector<Symmetry>& symmetries) {
     if (symmetries.empty()) return "none";

@@ -28,6 +28,11 @@ struct Symmetry {
 // "none", "c2(x)", "cinf(z)" ...; the same text saveTruth() writes.
 std::string toString(const std::vector<Symmetry>& symmetries);
 
+// The rotations (part frame) of the group the discrete symmetries generate,
+// the identity first; continuous ones are left out (callers treat them
+// themselves). A closure, at most 200 elements.
+std::vector<Eigen::Matrix3d> discreteSymmetryGroup(const std::vector<Symmetry>& symmetries);
+
 struct PartModel {
     std::string name;
     Mesh mesh;  // closed, outward-wound, frame P, mm

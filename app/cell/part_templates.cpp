@@ -18,23 +18,23 @@ struct Face {
     std::vector<Eigen::Isometry3d> poses;
 };
 
-// The rotations of the part frame that leave the part unchanged: products of
-// one rotation per declared symmetry (a continuous one sampled every degree,
-// finer than any face tolerance). For the library's parts (one axis, or an
-// axis and a flip about a perpendicular one, or three 2-fold axes) the
-// products are the whole group.
+// The rotations of the part frame that leave the part unchanged: the
+// discrete group, each element also turned about every continuous axis in
+// steps of one degree (finer than any face tolerance). For the library's
+// parts (a continuous axis has at most a flip beside it) that is the whole
+// group.
 std::vector<Eigen::Matrix3d> symmetryRotations(const std::vector<sim::Symmetry>& symmetries) {
-    std::vector<Eigen::Matrix3d> group = {Eigen::Matrix3d::Identity()};
+    std::vector<Eigen::Matrix3d> group = sim::discreteSymmetryGroup(symmetries);
     for (const sim::Symmetry& s : symmetries) {
-        const int n = s.kind == sim::Symmetry::Kind::kContinuous ? 360 : std::max(1, s.order);
-        std::vector<Eigen::Matrix3d> next;
+        if (s.kind != sim::Symmetry::Kind::kContinuous) continue;
+        std::vector<Eigen::Matrix3d> turned;
         for (const Eigen::Matrix3d& g : group) {
-            for (int k = 0; k < n; ++k)
-                next.push_back(
+            for (int k = 0; k < 360; ++k)
+                turned.push_back(
                     g *
-                    Eigen::AngleAxisd(2 * M_PI * k / n, s.axis.normalized()).toRotationMatrix());
+                    Eigen::AngleAxisd(2 * M_PI * k / 360, s.axis.normalized()).toRotationMatrix());
         }
-        group = std::move(next);
+        group = std::move(turned);
     }
     return group;
 }

@@ -219,10 +219,9 @@ void writeCycleOutputs(const CycleOutcome& outcome, const RangeMap& map,
         clusters[k]["assigned"] = cm.assigned;
         clusters[k]["reason"] = cm.reason;
         if (cm.assigned) {
-            overlay_clusters[k].state =
-                cm.covered || cm.at_edge || cm.pose_uncertain || cm.same_part_as >= 0
-                    ? OverlayCluster::State::kOccluded
-                    : OverlayCluster::State::kPicked;
+            overlay_clusters[k].state = cm.withheld() || cm.same_part_as >= 0
+                                            ? OverlayCluster::State::kOccluded
+                                            : OverlayCluster::State::kPicked;
             clusters[k]["covered"] = cm.covered;
             clusters[k]["at_edge"] = cm.at_edge;
             clusters[k]["pose_uncertain"] = cm.pose_uncertain;
