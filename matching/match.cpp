@@ -261,11 +261,12 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
 // over it: another surface higher than its outline close to it (a neighbour
 // over or pressed against a flank). Empty if none; sets m.crowding_cells.
 std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
-                          ClusterMatch& m, const MatchingParams& params) {
+                          ClusterMatch& m, const MatchingParams& params,
+                          const std::vector<uint8_t>* ignore = nullptr) {
     const TemplateScore& s = m.scores[m.pick.template_index];
     const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
-                                     params.cover_margin_mm);
+                                     params.cover_margin_mm, ignore);
     if (m.crowding_cells == 0) return "";
     return "may be covered: another surface is higher than its outline in " +
            std::to_string(m.crowding_cells) + " cells close to it";
@@ -277,8 +278,9 @@ std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const 
 // reaches a higher surface. Empty if it is; sets m.crowding_cells and
 // m.dark_contact_cells.
 std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
-                        ClusterMatch& m, const MatchingParams& params) {
-    const std::string crowded = crowdedReason(scene, view, p, m, params);
+                        ClusterMatch& m, const MatchingParams& params,
+                        const std::vector<uint8_t>* ignore = nullptr) {
+    const std::string crowded = crowdedReason(scene, view, p, m, params, ignore);
     if (!crowded.empty()) return crowded;
     const TemplateScore& s = m.scores[m.pick.template_index];
     const double silhouette_unseen =
@@ -289,7 +291,7 @@ std::string clearReason(const RangeMap& scene, const ClusterView& view, const Pr
     const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.dark_contact_cells =
         darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
-                         params.cover_margin_mm);
+                         params.cover_margin_mm, ignore);
     if (m.dark_contact_cells > 0)
         return "may be covered: " + std::to_string(m.dark_contact_cells) +
                " unseen cells of it lie in a shadow that reaches a higher surface";
@@ -336,14 +338,29 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // Views: the clusters, then each cluster with fragments joined to them.
     std::vector<std::vector<int>> fragments_of = unselected.fragments_of;  // indices into cells
     fragments_of.resize(nc);
+    // Per cluster, its unions to try in order: with the shared fragments too
+    // (unselected clusters under it and under others: a knob's foot that a
+    // neighbour beside it also seems to cover), then with its own fragments
+    // only. union_pieces: each union's unselected clusters.
+    std::vector<std::vector<int>> shared_of = unselected.shared_fragments_of;
+    shared_of.resize(nc);
     std::vector<CellIndices> unions;
-    std::vector<int> union_view(nc, -1);
+    std::vector<std::vector<int>> union_pieces;
+    std::vector<std::vector<int>> union_views(nc);
+    auto addUnion = [&](int c, std::vector<int> pieces) {
+        std::vector<const CellIndices*> cells = {&clusters[c]};
+        for (int f : pieces) cells.push_back(&unselected.cells[f]);
+        union_views[c].push_back(nc + static_cast<int>(unions.size()));
+        unions.push_back(cellUnion(cells));
+        union_pieces.push_back(std::move(pieces));
+    };
     for (int c = 0; params.join_fragments && c < nc; ++c) {
-        if (fragments_of[c].empty()) continue;
-        std::vector<const CellIndices*> pieces = {&clusters[c]};
-        for (int f : fragments_of[c]) pieces.push_back(&unselected.cells[f]);
-        union_view[c] = nc + static_cast<int>(unions.size());
-        unions.push_back(cellUnion(pieces));
+        if (!shared_of[c].empty()) {
+            std::vector<int> all = fragments_of[c];
+            all.insert(all.end(), shared_of[c].begin(), shared_of[c].end());
+            addUnion(c, std::move(all));
+        }
+        if (!fragments_of[c].empty()) addUnion(c, fragments_of[c]);
     }
     std::vector<CellBox> unselected_box;
     for (const CellIndices& cells : unselected.cells)
@@ -376,19 +393,6 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
-        // A reviewed cluster whose own cells are crowded is crowded under any
-        // pose that covers them (the aligned outline holds them at their
-        // heights): it is not aligned at all.
-        tbb::parallel_for(0, nr, [&](int h) {
-            const ClusterView& view = views[nc + nu + h];
-            if (!view.ok) return;
-            std::vector<Eigen::Vector3f> own;
-            own.reserve(view.count);
-            for (const Eigen::Vector3f& p : view.points)
-                if (!std::isnan(p.z())) own.push_back(p);
-            own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
-                                            params.clearance_cells, params.cover_margin_mm);
-        });
     });
     // Every template on views [v0, v1).
     auto alignViews = [&](int v0, int v1) {
@@ -419,7 +423,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             });
         });
     };
-    arena.execute([&] { alignViews(0, nv); });
+    // The selected clusters and their unions first: the reviews below use
+    // what they identified.
+    arena.execute([&] { alignViews(0, nc + nu); });
 
     // Each cluster's decision (its view, winner, cover and edge tests) on the
     // pool; then, in cluster order, one pick per part.
@@ -430,7 +436,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // clear rule if m overrules segmentation, else the crowding check if
     // crowding_check is all.
     auto judge = [&](ClusterMatch& m, int v, int cluster, const WinnerTop& top, double up,
-                     const std::vector<int>& own_pieces, bool overrules) {
+                     const std::vector<int>& own_pieces, bool overrules,
+                     const std::vector<uint8_t>* beside = nullptr) {
         const int t = m.pick.template_index;
         m.hidden_piece =
             hiddenPiece(scene, top, up, unselected, unselected_box, own_pieces, params);
@@ -440,7 +447,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
         std::string reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
         if (reason.empty() && overrules)
-            reason = clearReason(scene, views[v], prepared[t], m, params);
+            reason = clearReason(scene, views[v], prepared[t], m, params, beside);
         else if (reason.empty() && params.crowding_check == "all")
             reason = crowdedReason(scene, views[v], prepared[t], m, params);
         m.covered = !reason.empty();
@@ -463,26 +470,31 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         int v = c;
         const double up = views[c].projection.towardSensor();
         WinnerTop top;
-        if (union_view[c] >= 0) {
-            const int u = union_view[c];
+        const std::vector<int>* own_pieces = &fragments_of[c];
+        for (int u : union_views[c]) {
             ClusterMatch joined =
                 scoreView(scene, views[u], &pairs[static_cast<std::size_t>(u) * nt], prepared,
                           templates, params);
-            if (joined.assigned) {
-                top = topOf(joined, u);
-                auto fragment = [&](int f) {
-                    return explains(scene, top, up, unselected.cells[f], params);
-                };
-                // One part only if the union's winner explains each piece on
-                // its own: a part lying on another is never explained by
-                // either's template over both.
-                if (explains(scene, top, up, clusters[c], params) &&
-                    std::all_of(fragments_of[c].begin(), fragments_of[c].end(), fragment)) {
-                    m = std::move(joined);
-                    m.joined_fragments = true;
-                    v = u;
-                }
-            }
+            if (!joined.assigned) continue;
+            WinnerTop joined_top = topOf(joined, u);
+            const std::vector<int>& pieces = union_pieces[u - nc];
+            auto piece = [&](int f) {
+                return explains(scene, joined_top, up, unselected.cells[f], params);
+            };
+            // One part only if the union's winner explains each piece on its
+            // own: a part lying on another is never explained by either's
+            // template over both.
+            if (!explains(scene, joined_top, up, clusters[c], params) ||
+                !std::all_of(pieces.begin(), pieces.end(), piece))
+                continue;
+            m = std::move(joined);
+            m.joined_fragments = true;
+            // The shared pieces joined beyond segmentation's fragments.
+            m.joined_unselected.assign(pieces.begin() + fragments_of[c].size(), pieces.end());
+            top = std::move(joined_top);
+            own_pieces = &pieces;
+            v = u;
+            break;
         }
         if (v == c) {
             m = scoreView(scene, views[c], &pairs[static_cast<std::size_t>(c) * nt], prepared,
@@ -490,11 +502,60 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             if (m.assigned) top = topOf(m, c);
         }
         chosen_view[c] = v;
-        if (m.assigned) judge(m, v, c, top, up, fragments_of[c], m.joined_fragments);
+        if (m.assigned) judge(m, v, c, top, up, *own_pieces, m.joined_fragments);
     };
+    std::vector<ClusterMatch> reviewed(nr);
+    arena.execute([&] { tbb::parallel_for(0, nc, decide); });
+
+    // Identified neighbours (review_beside_identified): the cells of every
+    // identified cluster whose pose is trusted and whose template knows the
+    // part's whole top (silhouette), and that top at its pose. A reviewed
+    // part under such a model is covered; beside it, the neighbour's
+    // surface near its outline is no sign of cover (the model shows what
+    // the sensor could not: whether an overhang reaches over the part).
+    std::vector<uint8_t> beside(params.review_beside_identified ? scene.size() : 0, 0);
+    std::vector<int> neighbours;
+    std::vector<WinnerTop> neighbour_top(nc);
+    for (int c = 0; params.review_beside_identified && c < nc; ++c) {
+        const ClusterMatch& m = out.clusters[c];
+        if (!m.assigned || m.at_edge || m.pose_uncertain ||
+            prepared[m.pick.template_index].silhouette.empty())
+            continue;
+        neighbours.push_back(c);
+        neighbour_top[c] = topOf(m, chosen_view[c]);
+        for (CellIndex i : cellsOf(chosen_view[c])) beside[static_cast<std::size_t>(i)] = 1;
+    }
+    const std::vector<uint8_t>* ignore = beside.empty() ? nullptr : &beside;
+    // Why the aligned reviewed part lies under an identified neighbour's
+    // model; empty if under none.
+    auto underNeighbour = [&](const WinnerTop& top) -> std::string {
+        for (int c : neighbours) {
+            const int n = modelCoverCells(scene, top.silhouette, neighbour_top[c].silhouette,
+                                          params.cover_margin_mm);
+            if (n > params.max_covered_cells)
+                return "covered: the " + out.clusters[c].pick.part + " of cluster " +
+                       std::to_string(c) + " lies over " + std::to_string(n) + " of its cells";
+        }
+        return "";
+    };
+    // A reviewed cluster whose own cells are crowded (by other than the
+    // identified neighbours) is crowded under any pose that covers them
+    // (the aligned outline holds them at their heights): it is not aligned.
+    arena.execute([&] {
+        tbb::parallel_for(0, nr, [&](int h) {
+            const ClusterView& view = views[nc + nu + h];
+            if (!view.ok) return;
+            std::vector<Eigen::Vector3f> own;
+            own.reserve(view.count);
+            for (const Eigen::Vector3f& p : view.points)
+                if (!std::isnan(p.z())) own.push_back(p);
+            own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
+                                            params.clearance_cells, params.cover_margin_mm, ignore);
+        });
+        alignViews(nc + nu, nv);
+    });
     // A reviewed cluster is picked only if its winner passes every test
     // above and is in the clear (clearReason).
-    std::vector<ClusterMatch> reviewed(nr);
     auto review = [&](int h) {
         const int v = nc + nu + h;
         ClusterMatch& m = reviewed[h];
@@ -509,16 +570,20 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.reviewed = h;
         if (!m.assigned) return;
         const int t = m.pick.template_index;
-        judge(m, v, -1,
-              winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part),
-              views[v].projection.towardSensor(), {h}, true);
+        const WinnerTop top =
+            winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part);
+        // Without its own model's whole top, nothing is known beside it.
+        const bool modelled = ignore && !top.silhouette.empty();
+        judge(m, v, -1, top, views[v].projection.towardSensor(), {h}, true,
+              modelled ? ignore : nullptr);
+        if (std::string under = modelled ? underNeighbour(top) : ""; !under.empty()) {
+            m.covered = true;
+            m.reason = std::move(under);
+        }
         if (!m.withheld())
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
     };
-    arena.execute([&] {
-        tbb::parallel_for(0, nc, decide);
-        tbb::parallel_for(0, nr, review);
-    });
+    arena.execute([&] { tbb::parallel_for(0, nr, review); });
     if (params.join_neighbours) {
         // Unidentified pieces of one part in no occlusion relation: each
         // unidentified selected cluster with the unidentified clusters it
@@ -533,6 +598,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             if (m.hidden_piece >= 0) open[nc + m.hidden_piece] = 0;
             if (m.joined_fragments)
                 for (int f : fragments_of[c]) open[nc + f] = 0;
+            for (int h : m.joined_unselected) open[nc + h] = 0;
         }
         for (int h = 0; h < nr; ++h) open[nc + h] = open[nc + h] && !reviewed[h].assigned;
         const std::vector<uint8_t> want(open.begin(), open.begin() + nc);
@@ -649,6 +715,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // A reviewed cluster that a selected match took as a fragment or found to
     // be a hidden piece of its part is that part's, not one of its own.
     std::vector<bool> taken(nr, false);
+    out.review_outcomes.resize(nr);
     for (int c = 0; c < nc && nr > 0; ++c) {
         const ClusterMatch& m = out.clusters[c];
         if (m.hidden_piece >= 0) taken[m.hidden_piece] = true;
@@ -658,6 +725,12 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     }
     for (int h = 0; h < nr; ++h) {
         ClusterMatch& m = reviewed[h];
+        out.review_outcomes[h] = taken[h] ? "a piece of a selected cluster's part"
+                                 : m.assigned
+                                     ? m.pick.part + " (OF " +
+                                           std::to_string(std::lround(m.pick.overlap_percent)) +
+                                           "): " + m.reason
+                                     : m.reason;
         if (taken[h] || !m.assigned || m.withheld()) continue;
         m.pick.cluster = static_cast<int>(out.clusters.size());
         chosen_view.push_back(nc + nu + h);

@@ -63,10 +63,11 @@ struct ClusterMatch {
     // template explains although it is no piece of this match: a piece of the
     // part under another cluster, so the part is covered. -1 if none.
     int hidden_piece = -1;
-    // Pieces of the part beyond fragments (MatchingParams::join_neighbours):
-    // other input clusters and unselected clusters (UnselectedClusters::cells
-    // index) this match took as pieces of its part; scores, pick and
-    // disparity are then those of the union when joined_neighbours is set.
+    // Pieces of the part beyond fragments: other input clusters and
+    // unselected clusters (UnselectedClusters::cells index) this match took
+    // as pieces of its part (MatchingParams::join_neighbours, and the shared
+    // fragments of a joined_fragments match); scores, pick and disparity are
+    // then those of the union.
     std::vector<int> joined_clusters, joined_unselected;
     bool joined_neighbours = false;
     // This input cluster is a piece of the part matched with input cluster
@@ -98,6 +99,10 @@ struct MatchResult {
     // in the clear (ClusterMatch::reviewed), in unselected order.
     std::vector<ClusterMatch> clusters;
     std::vector<Pick> picks;  // assigned clusters neither covered nor at the edge, in pick order
+    // Per unselected cluster (UnselectedClusters::cells order) under
+    // review_occluded: what its review decided, "part (OF x): reason", for
+    // the log; empty without review.
+    std::vector<std::string> review_outcomes;
     int alignments = 0;
     double seconds = 0.0;  // wall time
 };
@@ -109,6 +114,10 @@ struct UnselectedClusters {
     // Per matched cluster: the unselected clusters (indices into cells) under
     // it and under nothing else (segmentation's SegmentedCluster::fragments).
     std::vector<std::vector<int>> fragments_of;
+    // Per matched cluster: the unselected clusters under it and under other
+    // clusters too (a part's piece that a neighbour beside it seems to cover,
+    // or a part under several): tried as pieces of its part first.
+    std::vector<std::vector<int>> shared_fragments_of;
 };
 
 // All template x cluster pairs on params.threads workers (TBB). Each pair is

@@ -116,9 +116,10 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
         else
             selected_pieces[p] += 2;  // a fragment or a merge: never "exactly one"
     }
+    s.found.assign(n_parts, 0);
     for (std::size_t p = 0; p < n_parts; ++p) {
-        if (truth.parts[p].pickable && selected_pieces[p] == 1 && pieces[p] == 1)
-            ++s.pickable_found;
+        s.found[p] = truth.parts[p].pickable && selected_pieces[p] == 1 && pieces[p] == 1;
+        s.pickable_found += s.found[p];
     }
 
     // Identification of every matched (selected) cluster.

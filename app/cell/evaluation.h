@@ -57,7 +57,8 @@ struct SceneScore {
     int unassigned = 0;         // ... left without a match
     int picks = 0;
     std::vector<JudgedPick> false_picks;
-    std::vector<double> pose_error_mm;   // per pick of a correctly identified cluster
+    std::vector<uint8_t> found;         // per part: pickable and found (pickable_found counts them)
+    std::vector<double> pose_error_mm;  // per pick of a correctly identified cluster
     std::vector<double> pose_error_deg;  // (symmetry-aware)
     std::map<std::string, double> stage_ms;
     double cycle_ms = 0.0;

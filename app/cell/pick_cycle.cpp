@@ -141,6 +141,12 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         unselected.fragments_of.emplace_back();
         for (int f : clusters[static_cast<std::size_t>(k)].fragments)
             unselected.fragments_of.back().push_back(unselected_index[static_cast<std::size_t>(f)]);
+        unselected.shared_fragments_of.emplace_back();
+        for (int f : clusters[static_cast<std::size_t>(k)].occludes) {
+            if (clusters[static_cast<std::size_t>(f)].occluded_by.size() >= 2)
+                unselected.shared_fragments_of.back().push_back(
+                    unselected_index[static_cast<std::size_t>(f)]);
+        }
     }
     if (models.templates.empty()) {
         out.message = out.report.error = "no templates: the cell cannot identify any part";

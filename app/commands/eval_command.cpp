@@ -46,32 +46,44 @@ std::vector<std::string> splitList(const std::string& list) {
 }
 
 // -v: every part split over several clusters, and every pickable part that is
-// not one selected cluster (each piece's cells, whether selected, its mean
-// height, box and occluders), so segmentation's misses can be looked at.
-void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth) {
+// not found (each piece's cells, whether selected, its mean height, box,
+// occluders, and what joined or reviewed it), so segmentation's misses can be
+// looked at.
+void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
+                   const SceneScore& score) {
     const std::vector<SegmentedCluster>& clusters = cycle.segmentation.clusters;
+    std::vector<int> unselected_index(clusters.size(), -1);
+    for (std::size_t k = 0, h = 0; k < clusters.size(); ++k) {
+        if (!clusters[k].selected || clusters[k].reviewed)
+            unselected_index[k] = static_cast<int>(h++);
+    }
     std::vector<std::vector<int>> pieces(truth.parts.size());
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         const int part = majorityPart(truth, clusters[k].cells);
         if (part >= 0) pieces[static_cast<std::size_t>(part)].push_back(static_cast<int>(k));
     }
     for (std::size_t p = 0; p < pieces.size(); ++p) {
-        const bool lone_selected =
-            pieces[p].size() == 1 && clusters[static_cast<std::size_t>(pieces[p][0])].selected;
-        if (lone_selected || (pieces[p].size() < 2 && !truth.parts[p].pickable)) continue;
+        const bool missed = truth.parts[p].pickable && !score.found[p];
+        if (!missed && pieces[p].size() < 2) continue;
         std::string list;
         for (int k : pieces[p]) {
             const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
             std::string by;
             for (int o : c.occluded_by) by += " " + std::to_string(o);
-            list += fmt::format(" [{}: {} cells{}, z {:.1f}, rows {}-{} cols {}-{}{}{}]", k,
+            std::string joined =
+                c.joined_into >= 0 ? fmt::format(", joined to {}", c.joined_into) : "";
+            const int h = unselected_index[static_cast<std::size_t>(k)];
+            if (c.joined_into < 0 && h >= 0 &&
+                h < static_cast<int>(cycle.matching.review_outcomes.size()))
+                joined += ", review: " + cycle.matching.review_outcomes[h];
+            list += fmt::format(" [{}: {} cells{}, z {:.1f}, rows {}-{} cols {}-{}{}{}{}]", k,
                                 c.cells.size(), c.selected ? " sel" : "", c.mean_z_mm,
                                 c.box.row_min, c.box.row_max, c.box.col_min, c.box.col_max,
-                                by.empty() ? "" : ", under", by);
+                                by.empty() ? "" : ", under", by, joined);
         }
-        spdlog::debug("  part {} {} ({} visible{}) pieces:{}", p, truth.parts[p].name,
+        spdlog::debug("  part {} {} ({} visible{}{}) pieces:{}", p, truth.parts[p].name,
                       truth.parts[p].visible_cells, truth.parts[p].pickable ? "" : ", covered",
-                      list);
+                      missed ? ", missed" : "", list);
     }
 }
 
@@ -106,8 +118,8 @@ void logCandidatePoses(const ClusterMatch& cm, const sim::PartTruth& truth,
 // share, and the poses of its part's candidates) and every pick against the
 // truth.
 void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth,
-                    const CellModels& models) {
-    logSplitParts(cycle, truth);
+                    const SceneScore& score, const CellModels& models) {
+    logSplitParts(cycle, truth, score);
     for (std::size_t m = 0; m < cycle.matching.clusters.size(); ++m) {
         const ClusterMatch& cm = cycle.matching.clusters[m];
         const SegmentedCluster& sc =
@@ -247,7 +259,7 @@ Command addEvalCommand(CLI::App& app) {
                 cycle.ok ? "" : ("  (cycle failed: " + cycle.message + ")").c_str());
             std::fflush(stdout);
             if (spdlog::should_log(spdlog::level::debug))
-                logSceneDetail(cycle, rendered.truth, models);
+                logSceneDetail(cycle, rendered.truth, score, models);
             // A scene with a false pick is kept, to be replayed and looked at.
             if (!score.false_picks.empty() || !cycle.ok) {
                 const fs::path dir = out / "failures" / ("seed-" + std::to_string(seed));

@@ -120,12 +120,11 @@ INSTANTIATE_TEST_SUITE_P(Options, EvalOverrule,
                                            Overrule{"review_occluded", "reviewed_clusters", 9, 2}),
                          [](const auto& info) { return std::string(info.param.option); });
 
-// Seed 13: stepped parts whose pieces segmentation left side by side (or one
-// under a neighbour too, so no fragment) are identified whole once the
-// matcher joins unidentified touching pieces: more parts found, more clusters
-// identified, fewer unassigned, no false pick.
+// Seed 38: stepped parts whose pieces segmentation left side by side are
+// identified whole once the matcher joins unidentified touching pieces: more
+// parts found, more clusters identified, fewer unassigned, no false pick.
 TEST_F(Eval, JoiningTouchingPiecesFindsWholeParts) {
-    const OffOn r = runOffAndOn({"join_neighbours"}, 13, 1);
+    const OffOn r = runOffAndOn({"join_neighbours"}, 38, 1);
     const auto& on = r.on;
     const nlohmann::json &a = r.a, &b = r.b;
     EXPECT_GT(b["pickable_found"].get<int>(), a["pickable_found"].get<int>()) << on.output;

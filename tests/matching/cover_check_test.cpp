@@ -453,5 +453,94 @@ TEST(CoverCheck, ACrowdedPartIsNotPicked) {
     EXPECT_EQ(matchClusters(s.map, {s.part}, {square}, params).picks.size(), 1u);
 }
 
+// A template of `cols` x 20 cells, height z(column), whose silhouette (the
+// model's whole top) also spans `hidden` more columns on its left: an
+// overhang no scan of it shows.
+template <typename Height>
+Template modelTemplate(const char* part, int id, int cols, Height z, int hidden) {
+    Template t = flatTemplate(part, id, cols);
+    for (int r = 0; r < 20; ++r) {
+        for (int c = 0; c < cols; ++c) t.map.at(r, c).z = z(c);
+        for (int c = -hidden; c < cols; ++c)
+            t.silhouette.emplace_back(c * kCell, r * kCell, z(std::max(c, 0)));
+    }
+    return t;
+}
+
+// The square's top for the review test: a shallow V along x (5 to 7.5 mm),
+// so that its pose along x is held by the data, not by its missing columns.
+float valley(int col) { return 5.0f + 0.25f * static_cast<float>(std::abs(col - 10)); }
+
+// review_beside_identified: the square, judged occluded by a block 10 mm
+// taller one cell beside it, is reviewed; the identified block's model says
+// whether it reaches over the square. Beside: picked. Its model overhanging
+// the square's last 3 columns, where the sensor saw nothing: covered, though
+// no surface over the square was seen.
+TEST(CoverCheck, AReviewedPartBesideAnIdentifiedNeighbourIsPickedUnlessItsModelReachesOver) {
+    MatchingParams params = smallSceneParams();
+    params.clear_max_unseen_percent = 20.0;  // the 3 hidden columns alone do not decide
+    auto scene = [](int overhang) {
+        SquareScene s;
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 20; c < 40; ++c) s.map.at(r, c).z = valley(c - 20);
+        }
+        s.lay(20, 40, 41, 51, 15.0f);  // one cell from the square
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 40 - overhang; c < 41; ++c) s.map.at(r, c) = Point3f{};  // its shadow
+        }
+        s.part = visiblePart(s, 20, 40, 40 - overhang, 41);
+        return s;
+    };
+    auto review = [&](const SquareScene& s, int overhang) {
+        CellIndices block;
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 41; c < 51; ++c) block.push_back(s.map.index(r, c));
+        }
+        UnselectedClusters unselected;
+        unselected.cells = {s.part};
+        return matchClusters(s.map, {block},
+                             {modelTemplate("square", 1, 20, valley, 0),
+                              modelTemplate(
+                                  "block", 2, 10, [](int) { return 15.0f; }, overhang)},
+                             params, unselected);
+    };
+    const MatchResult beside = review(scene(0), 0);
+    ASSERT_TRUE(beside.ok) << beside.message;
+    ASSERT_TRUE(beside.clusters[0].assigned) << beside.clusters[0].reason;
+    EXPECT_EQ(beside.clusters[0].pick.part, "block");
+    ASSERT_EQ(beside.clusters.size(), 2u) << beside.review_outcomes[0];
+    EXPECT_EQ(beside.clusters[1].reviewed, 0);
+    EXPECT_EQ(beside.clusters[1].pick.part, "square");
+    EXPECT_EQ(beside.picks.size(), 2u);
+
+    const MatchResult over = review(scene(3), 3);
+    ASSERT_TRUE(over.clusters[0].assigned) << over.clusters[0].reason;
+    EXPECT_EQ(over.clusters.size(), 1u);  // the square: reviewed, not picked
+    EXPECT_NE(over.review_outcomes[0].find("covered: the block of cluster 0 lies over"),
+              std::string::npos)
+        << over.review_outcomes[0];
+    EXPECT_EQ(over.picks.size(), 1u);
+
+    params.review_beside_identified = false;  // off: the block is too close
+    const MatchResult off = review(scene(0), 0);
+    EXPECT_EQ(off.clusters.size(), 1u);
+    EXPECT_NE(off.review_outcomes[0].find("not reviewed"), std::string::npos)
+        << off.review_outcomes[0];
+}
+
+// modelCoverCells: inner cells of A's top where B's top is higher.
+TEST(CoverCheck, ModelCoverCountsInnerCellsUnderAHigherModel) {
+    const RangeMap map(20, 20);
+    std::unordered_map<CellIndex, double> a, b;
+    for (int r = 5; r < 15; ++r) {
+        for (int c = 5; c < 15; ++c) a[map.index(r, c)] = 5.0;
+        for (int c = 12; c < 18; ++c) b[map.index(r, c)] = 9.0;
+    }
+    EXPECT_EQ(modelCoverCells(map, a, b, 0.5), 8 * 2);  // rows 6-13, cols 12-13 (14 is A's edge)
+    for (auto& [i, h] : b) h = 5.2;                     // within the margin: touching, not over
+    EXPECT_EQ(modelCoverCells(map, a, b, 0.5), 0);
+    EXPECT_EQ(modelCoverCells(map, b, a, 0.5), 0);  // A lower: B is not under it
+}
+
 }  // namespace
 }  // namespace pickcell

@@ -99,7 +99,7 @@ TEST(Fragments, ThePiecesOfOnePartAreMatchedAsOne) {
     const CellIndices base = s.cellsAt(20, 40, 20, 40, 3.0f);
     ASSERT_EQ(bar.size(), 180u);
     ASSERT_EQ(base.size(), 400u);
-    const UnselectedClusters unselected{{base}, {{0}}};
+    const UnselectedClusters unselected{{base}, {{0}}, {}};
     const MatchResult m =
         matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(), unselected);
     ASSERT_TRUE(m.ok) << m.message;
@@ -131,7 +131,7 @@ TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
     const std::vector<Template> templates = {squareTemplate("small", 1, 14, 1.5f),
                                              squareTemplate("large", 2, 40, 5.0f)};
     const MatchResult m = matchClusters(s.map, {small}, templates, smallSceneParams(),
-                                        UnselectedClusters{{large}, {{0}}});
+                                        UnselectedClusters{{large}, {{0}}, {}});
     ASSERT_TRUE(m.ok) << m.message;
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_FALSE(m.clusters[0].joined_fragments);
@@ -144,7 +144,7 @@ TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
     MatchingParams no_test = smallSceneParams();
     no_test.fragment_explained_percent = 0.0;
     const MatchResult joined =
-        matchClusters(s.map, {small}, templates, no_test, UnselectedClusters{{large}, {{0}}});
+        matchClusters(s.map, {small}, templates, no_test, UnselectedClusters{{large}, {{0}}, {}});
     EXPECT_TRUE(joined.clusters[0].joined_fragments);
 }
 
@@ -160,17 +160,50 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
     const std::vector<Template> templates = {stepTemplate()};
     const MatchResult alone = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                            UnselectedClusters{{near_piece}, {{0}}});
+                                            UnselectedClusters{{near_piece}, {{0}}, {}});
     ASSERT_EQ(alone.picks.size(), 1u) << alone.clusters[0].reason;
     EXPECT_TRUE(alone.clusters[0].joined_fragments);
 
     const MatchResult m = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                        UnselectedClusters{{near_piece, far_piece}, {{0}}});
+                                        UnselectedClusters{{near_piece, far_piece}, {{0}}, {}});
     ASSERT_TRUE(m.ok) << m.message;
     EXPECT_TRUE(m.clusters[0].assigned);
     EXPECT_TRUE(m.clusters[0].covered);
     EXPECT_EQ(m.clusters[0].hidden_piece, 1);
     EXPECT_TRUE(m.picks.empty());
+}
+
+// The same far piece, but segmentation says it lies under the bar too (and
+// under a neighbour beside it: a shared fragment). The union with both
+// pieces is explained whole: one part, nothing hidden, picked. A shared
+// cluster that is another part (a square beside the base) is not joined;
+// the bar still joins its own fragment.
+TEST(Fragments, ASharedFragmentTheWinnerExplainsIsJoined) {
+    PlateScene s = stepScene();
+    const CellIndices bar = s.cellsAt(20, 40, 41, 50, 12.0f);
+    const CellIndices near_piece = s.cellsAt(20, 40, 24, 40, 3.0f);
+    const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
+    const std::vector<Template> templates = {stepTemplate()};
+    const MatchResult m = matchClusters(s.map, {bar}, templates, smallSceneParams(),
+                                        UnselectedClusters{{near_piece, far_piece}, {{0}}, {{1}}});
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_TRUE(m.clusters[0].joined_fragments);
+    EXPECT_EQ(m.clusters[0].joined_unselected, std::vector<int>{1});
+    EXPECT_EQ(m.clusters[0].hidden_piece, -1);
+    EXPECT_LT(translationError(m.picks[0], {10, 10, 0}), 0.2);
+
+    for (int r = 45; r < 55; ++r) {
+        for (int c = 20; c < 30; ++c) s.set(r, c, 6.0f);
+    }
+    const CellIndices square = s.cellsAt(45, 55, 20, 30, 6.0f);
+    const CellIndices base = s.cellsAt(20, 40, 20, 40, 3.0f);
+    const MatchResult other = matchClusters(s.map, {bar}, templates, smallSceneParams(),
+                                            UnselectedClusters{{base, square}, {{0}}, {{1}}});
+    ASSERT_TRUE(other.clusters[0].assigned) << other.clusters[0].reason;
+    EXPECT_TRUE(other.clusters[0].joined_fragments);
+    EXPECT_TRUE(other.clusters[0].joined_unselected.empty());
+    EXPECT_EQ(other.picks.size(), 1u) << other.clusters[0].reason;
 }
 
 // The step block split at its middle (shadow col 15): neither bar nor base
@@ -206,7 +239,7 @@ TEST(Neighbours, ThePiecesOfOnePartSideBySideAreMatchedAsOne) {
     // The base lies under something else (segmentation did not select it):
     // joined all the same, and the part is found whole.
     const MatchResult under = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                            UnselectedClusters{{base}, {{}}});
+                                            UnselectedClusters{{base}, {{}}, {}});
     ASSERT_TRUE(under.clusters[0].assigned) << under.clusters[0].reason;
     EXPECT_EQ(under.clusters[0].joined_unselected, std::vector<int>{0});
     EXPECT_LT(translationError(under.clusters[0].pick, {10.0, 10.0, 0.0}), 0.05);
