@@ -104,6 +104,8 @@ restoration:
   enabled: true
   # growth steps from the filtered cluster, one ring of grid neighbours each ([1, 100000] steps)
   max_steps: 50
+  # cluster the object cells no cluster regained (steep faces the filter removed) into clusters of their own (true | false)
+  cluster_unclaimed: false
 
 convexity:
   # split clusters along concave creases (touching parts) (true | false)
@@ -152,8 +154,6 @@ matching:
   neighbour_gap_cells: 170
   # also match the clusters segmentation judged occluded; pick one only if its aligned silhouette is in the clear (true | false)
   review_occluded: true
-  # a reviewed part's identified neighbours count as cover only where their aligned models lie over its own, not by being close (true | false)
-  review_beside_identified: true
   # a joined or reviewed part is picked only if no surface higher than its outline lies this close to it ([0, 100] cells)
   clearance_cells: 3
   # a joined or reviewed part is picked only if at most this share of its aligned footprint and silhouette is unseen ([0, 100] %)

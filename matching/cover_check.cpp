@@ -137,8 +137,7 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
-                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm,
-                  const std::vector<uint8_t>* ignore) {
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
@@ -173,27 +172,15 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
             if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
             const int w = cluster.windowIndex(row, col);
             if (w >= 0 && cluster.valid(w)) continue;  // the part itself
-            if (ignore && (*ignore)[static_cast<std::size_t>(scene.index(row, col))]) continue;
             crowded += onSurface(scene, row, col) ? 1 : 0;
         }
     }
     return crowded;
 }
 
-int modelCoverCells(const RangeMap& scene, const std::unordered_map<CellIndex, double>& a_top,
-                    const std::unordered_map<CellIndex, double>& b_top, double margin_mm) {
-    int covered = 0;
-    for (const auto& [i, h] : a_top) {
-        const auto b = b_top.find(i);
-        if (b != b_top.end() && b->second > h + margin_mm && innerCell(scene, a_top, i)) ++covered;
-    }
-    return covered;
-}
-
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const std::vector<Eigen::Vector3f>& outline_points,
-                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
-                     const std::vector<uint8_t>* ignore) {
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
@@ -242,7 +229,6 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                     }
                     const int w = cluster.windowIndex(r, c);
                     if (w >= 0 && cluster.valid(w)) continue;  // the part itself
-                    if (ignore && (*ignore)[static_cast<std::size_t>(n)]) continue;
                     foreign.push_back(up * p.z);
                 }
             }

@@ -15,7 +15,6 @@
 // matching/match.cpp turns the counts into decisions.
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cstdint>
 #include <unordered_map>
 #include <vector>
 
@@ -71,32 +70,18 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 // that close: a neighbour over or pressed against the part's flank, which
 // the cover test (inner silhouette cells only) cannot tell from a neighbour
 // that merely lies beside it.
-// Cells set in `ignore` (scene-sized, when given) are not counted: the
-// surfaces of identified neighbours whose models lie beside the part
-// (modelCoverCells).
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
-                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm,
-                  const std::vector<uint8_t>* ignore = nullptr);
-
-// Inner cells of part A's aligned silhouette top (templateTop of its
-// silhouette) where part B's aligned silhouette top lies more than margin_mm
-// higher: where B's model, seen or not, lies over A's. Solids do not
-// interpenetrate, so B higher at a cell of both is B over A there.
-int modelCoverCells(const RangeMap& scene, const std::unordered_map<CellIndex, double>& a_top,
-                    const std::unordered_map<CellIndex, double>& b_top, double margin_mm);
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm);
 
 // Unseen cells of the aligned footprint (silhouette if known) in regions of
 // no data that enter it at an inner cell and reach, within reach_cells of the footprint's box,
 // a surface (not the cluster's own) higher than the part where the region
 // enters it, or leaves that window: what the sensor did not see there may be
 // that surface's overhang lying on the part (a cover hidden in its own or a
-// neighbour's shadow). Surfaces in `ignore` (as for crowdingCells) are not
-// reached: an identified neighbour whose model lies beside the part has no
-// overhang in the dark over it.
+// neighbour's shadow).
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const std::vector<Eigen::Vector3f>& outline_points,
-                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
-                     const std::vector<uint8_t>* ignore = nullptr);
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm);
 
 }  // namespace pickcell

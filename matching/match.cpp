@@ -261,12 +261,11 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
 // over it: another surface higher than its outline close to it (a neighbour
 // over or pressed against a flank). Empty if none; sets m.crowding_cells.
 std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
-                          ClusterMatch& m, const MatchingParams& params,
-                          const std::vector<uint8_t>* ignore = nullptr) {
+                          ClusterMatch& m, const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
     const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
-                                     params.cover_margin_mm, ignore);
+                                     params.cover_margin_mm);
     if (m.crowding_cells == 0) return "";
     return "may be covered: another surface is higher than its outline in " +
            std::to_string(m.crowding_cells) + " cells close to it";
@@ -278,9 +277,8 @@ std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const 
 // reaches a higher surface. Empty if it is; sets m.crowding_cells and
 // m.dark_contact_cells.
 std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
-                        ClusterMatch& m, const MatchingParams& params,
-                        const std::vector<uint8_t>* ignore = nullptr) {
-    const std::string crowded = crowdedReason(scene, view, p, m, params, ignore);
+                        ClusterMatch& m, const MatchingParams& params) {
+    const std::string crowded = crowdedReason(scene, view, p, m, params);
     if (!crowded.empty()) return crowded;
     const TemplateScore& s = m.scores[m.pick.template_index];
     const double silhouette_unseen =
@@ -291,7 +289,7 @@ std::string clearReason(const RangeMap& scene, const ClusterView& view, const Pr
     const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
     m.dark_contact_cells =
         darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
-                         params.cover_margin_mm, ignore);
+                         params.cover_margin_mm);
     if (m.dark_contact_cells > 0)
         return "may be covered: " + std::to_string(m.dark_contact_cells) +
                " unseen cells of it lie in a shadow that reaches a higher surface";
@@ -393,6 +391,19 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                 views[i - nt] = makeClusterView(scene, cellsOf(i - nt), params);
             }
         });
+        // A reviewed cluster whose own cells are crowded is crowded under any
+        // pose that covers them (the aligned outline holds them at their
+        // heights): it is not aligned at all.
+        tbb::parallel_for(0, nr, [&](int h) {
+            const ClusterView& view = views[nc + nu + h];
+            if (!view.ok) return;
+            std::vector<Eigen::Vector3f> own;
+            own.reserve(view.count);
+            for (const Eigen::Vector3f& p : view.points)
+                if (!std::isnan(p.z())) own.push_back(p);
+            own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
+                                            params.clearance_cells, params.cover_margin_mm);
+        });
     });
     // Every template on views [v0, v1).
     auto alignViews = [&](int v0, int v1) {
@@ -423,9 +434,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             });
         });
     };
-    // The selected clusters and their unions first: the reviews below use
-    // what they identified.
-    arena.execute([&] { alignViews(0, nc + nu); });
+    arena.execute([&] { alignViews(0, nv); });
 
     // Each cluster's decision (its view, winner, cover and edge tests) on the
     // pool; then, in cluster order, one pick per part.
@@ -436,8 +445,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // clear rule if m overrules segmentation, else the crowding check if
     // crowding_check is all.
     auto judge = [&](ClusterMatch& m, int v, int cluster, const WinnerTop& top, double up,
-                     const std::vector<int>& own_pieces, bool overrules,
-                     const std::vector<uint8_t>* beside = nullptr) {
+                     const std::vector<int>& own_pieces, bool overrules) {
         const int t = m.pick.template_index;
         m.hidden_piece =
             hiddenPiece(scene, top, up, unselected, unselected_box, own_pieces, params);
@@ -447,7 +455,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
         std::string reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
         if (reason.empty() && overrules)
-            reason = clearReason(scene, views[v], prepared[t], m, params, beside);
+            reason = clearReason(scene, views[v], prepared[t], m, params);
         else if (reason.empty() && params.crowding_check == "all")
             reason = crowdedReason(scene, views[v], prepared[t], m, params);
         m.covered = !reason.empty();
@@ -504,58 +512,9 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         chosen_view[c] = v;
         if (m.assigned) judge(m, v, c, top, up, *own_pieces, m.joined_fragments);
     };
-    std::vector<ClusterMatch> reviewed(nr);
-    arena.execute([&] { tbb::parallel_for(0, nc, decide); });
-
-    // Identified neighbours (review_beside_identified): the cells of every
-    // identified cluster whose pose is trusted and whose template knows the
-    // part's whole top (silhouette), and that top at its pose. A reviewed
-    // part under such a model is covered; beside it, the neighbour's
-    // surface near its outline is no sign of cover (the model shows what
-    // the sensor could not: whether an overhang reaches over the part).
-    std::vector<uint8_t> beside(params.review_beside_identified ? scene.size() : 0, 0);
-    std::vector<int> neighbours;
-    std::vector<WinnerTop> neighbour_top(nc);
-    for (int c = 0; params.review_beside_identified && c < nc; ++c) {
-        const ClusterMatch& m = out.clusters[c];
-        if (!m.assigned || m.at_edge || m.pose_uncertain ||
-            prepared[m.pick.template_index].silhouette.empty())
-            continue;
-        neighbours.push_back(c);
-        neighbour_top[c] = topOf(m, chosen_view[c]);
-        for (CellIndex i : cellsOf(chosen_view[c])) beside[static_cast<std::size_t>(i)] = 1;
-    }
-    const std::vector<uint8_t>* ignore = beside.empty() ? nullptr : &beside;
-    // Why the aligned reviewed part lies under an identified neighbour's
-    // model; empty if under none.
-    auto underNeighbour = [&](const WinnerTop& top) -> std::string {
-        for (int c : neighbours) {
-            const int n = modelCoverCells(scene, top.silhouette, neighbour_top[c].silhouette,
-                                          params.cover_margin_mm);
-            if (n > params.max_covered_cells)
-                return "covered: the " + out.clusters[c].pick.part + " of cluster " +
-                       std::to_string(c) + " lies over " + std::to_string(n) + " of its cells";
-        }
-        return "";
-    };
-    // A reviewed cluster whose own cells are crowded (by other than the
-    // identified neighbours) is crowded under any pose that covers them
-    // (the aligned outline holds them at their heights): it is not aligned.
-    arena.execute([&] {
-        tbb::parallel_for(0, nr, [&](int h) {
-            const ClusterView& view = views[nc + nu + h];
-            if (!view.ok) return;
-            std::vector<Eigen::Vector3f> own;
-            own.reserve(view.count);
-            for (const Eigen::Vector3f& p : view.points)
-                if (!std::isnan(p.z())) own.push_back(p);
-            own_crowding[h] = crowdingCells(scene, view, own, Eigen::Isometry3d::Identity(),
-                                            params.clearance_cells, params.cover_margin_mm, ignore);
-        });
-        alignViews(nc + nu, nv);
-    });
     // A reviewed cluster is picked only if its winner passes every test
     // above and is in the clear (clearReason).
+    std::vector<ClusterMatch> reviewed(nr);
     auto review = [&](int h) {
         const int v = nc + nu + h;
         ClusterMatch& m = reviewed[h];
@@ -570,20 +529,22 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.reviewed = h;
         if (!m.assigned) return;
         const int t = m.pick.template_index;
-        const WinnerTop top =
-            winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part);
-        // Without its own model's whole top, nothing is known beside it.
-        const bool modelled = ignore && !top.silhouette.empty();
-        judge(m, v, -1, top, views[v].projection.towardSensor(), {h}, true,
-              modelled ? ignore : nullptr);
-        if (std::string under = modelled ? underNeighbour(top) : ""; !under.empty()) {
-            m.covered = true;
-            m.reason = std::move(under);
+        // Its own fragments (under it only) are pieces of it, not hidden ones.
+        std::vector<int> own = {h};
+        if (static_cast<std::size_t>(h) < unselected.unselected_fragments_of.size()) {
+            const std::vector<int>& f = unselected.unselected_fragments_of[h];
+            own.insert(own.end(), f.begin(), f.end());
         }
+        judge(m, v, -1,
+              winnerTop(scene, views[v].projection, prepared[t], m.scores[t].T_world_part),
+              views[v].projection.towardSensor(), own, true);
         if (!m.withheld())
             m.reason = "assigned (judged occluded by segmentation, found in the clear)";
     };
-    arena.execute([&] { tbb::parallel_for(0, nr, review); });
+    arena.execute([&] {
+        tbb::parallel_for(0, nc, decide);
+        tbb::parallel_for(0, nr, review);
+    });
     if (params.join_neighbours) {
         // Unidentified pieces of one part in no occlusion relation: each
         // unidentified selected cluster with the unidentified clusters it

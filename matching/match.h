@@ -118,6 +118,9 @@ struct UnselectedClusters {
     // clusters too (a part's piece that a neighbour beside it seems to cover,
     // or a part under several): tried as pieces of its part first.
     std::vector<std::vector<int>> shared_fragments_of;
+    // Per unselected cluster: the unselected clusters under it and under
+    // nothing else, its own pieces when it is reviewed (no hidden piece).
+    std::vector<std::vector<int>> unselected_fragments_of;
 };
 
 // All template x cluster pairs on params.threads workers (TBB). Each pair is

@@ -100,11 +100,6 @@ struct MatchingParams {
     bool join_neighbours = true;
     int neighbour_gap_cells = 170;  // the shadow of a 25 mm step (clear_shadow_reach_cells)
     bool review_occluded = true;
-    // A reviewed part beside an identified neighbour (pose trusted, whole top
-    // known from its model): the neighbour's surface close to its outline is
-    // no cover when the two aligned models do not overlap (modelCoverCells
-    // <= max_covered_cells); an overlap is cover, seen or not.
-    bool review_beside_identified = true;
     int clearance_cells = 3;  // 0.45 mm at the simulated camera's 0.15 mm pitch
     double clear_max_unseen_percent = 5.0;
     // ... and none of its unseen cells lies in a dark region that reaches a
@@ -219,9 +214,6 @@ struct MatchingParams {
         v.flag("review_occluded", review_occluded,
                "also match the clusters segmentation judged occluded; pick one only if its "
                "aligned silhouette is in the clear");
-        v.flag("review_beside_identified", review_beside_identified,
-               "a reviewed part's identified neighbours count as cover only where their aligned "
-               "models lie over its own, not by being close");
         v.number("clearance_cells", clearance_cells,
                  "a joined or reviewed part is picked only if no surface higher than its outline "
                  "lies this close to it",

@@ -171,4 +171,34 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
     return out;
 }
 
+std::vector<CellIndices> unclaimedClusters(const RangeMap& map, const CellIndices& object_cells,
+                                           const std::vector<CellIndices>& restored,
+                                           const ClusteringParams& metric) {
+    thread_local std::vector<uint8_t> claimed_buffer;
+    std::vector<uint8_t>& claimed = scratch(claimed_buffer, map.size(), uint8_t{0});
+    for (const CellIndices& cluster : restored) {
+        for (CellIndex i : cluster) claimed[static_cast<std::size_t>(i)] = 1;
+    }
+    CellIndices rest;
+    for (CellIndex i : object_cells) {
+        if (!claimed[static_cast<std::size_t>(i)]) rest.push_back(i);
+    }
+    if (rest.empty()) return {};
+    // A group touching a cluster is a face its restoration did not reach
+    // (a step over d_ThE): a fragment at best, left unclaimed. Only whole
+    // surfaces apart from every cluster become clusters.
+    std::vector<CellIndices> out;
+    for (CellIndices& group : euclideanClusters(map, rest, metric).clusters) {
+        const bool touches = std::any_of(group.begin(), group.end(), [&](CellIndex i) {
+            bool any = false;
+            forEachNeighbour8(i, map.rows(), map.cols(), [&](CellIndex n) {
+                any = any || claimed[static_cast<std::size_t>(n)];
+            });
+            return any;
+        });
+        if (!touches) out.push_back(std::move(group));
+    }
+    return out;
+}
+
 }  // namespace pickcell

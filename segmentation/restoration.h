@@ -35,4 +35,11 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
                             const std::vector<CellIndices>& clusters,
                             const ClusteringParams& metric, const RestorationParams& params);
 
+// The object cells in none of the restored clusters, as clusters of their
+// own under the clustering rule (euclideanClusters: d_ThE, min_points);
+// smaller groups stay unclaimed (transition points, specks).
+std::vector<CellIndices> unclaimedClusters(const RangeMap& map, const CellIndices& object_cells,
+                                           const std::vector<CellIndices>& restored,
+                                           const ClusteringParams& metric);
+
 }  // namespace pickcell

@@ -95,6 +95,19 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
     out.ms.restoration = watch.lap();
     out.counts.regained = restored.regained;
     out.counts.unclaimed = restored.unclaimed;
+    if (params.restoration.enabled && params.restoration.cluster_unclaimed) {
+        // Surfaces the filter removed whole join as clusters of their own,
+        // after the others: the filtered and the restored cells are the same.
+        for (CellIndices& c :
+             unclaimedClusters(scan, objects.object_cells, restored.clusters, params.clustering)) {
+            out.counts.unclaimed -= static_cast<int>(c.size());
+            ++out.counts.unclaimed_clusters;
+            clustering.clusters.push_back(c);
+            restored.clusters.push_back(std::move(c));
+        }
+        out.counts.clusters = static_cast<int>(clustering.clusters.size());
+        out.ms.restoration += watch.lap();
+    }
 
     const Selection selection =
         selectClusters(scan, restored.clusters, params.selection, &objects.object_cells);
@@ -116,7 +129,7 @@ SegmentationResult segment(const RangeMap& scan, const PlateModel& plate,
         out.clusters[o.upper].occludes.push_back(o.lower);
     for (std::size_t k = 0; k < n; ++k) {
         const std::vector<int>& by = out.clusters[k].occluded_by;
-        if (by.size() == 1 && out.clusters[static_cast<std::size_t>(by[0])].selected)
+        if (by.size() == 1)
             out.clusters[static_cast<std::size_t>(by[0])].fragments.push_back(static_cast<int>(k));
     }
     out.occlusions = selection.occlusions;

@@ -33,7 +33,7 @@ struct SegmentedCluster {
     bool selected = false;         // not occluded by any other cluster
     std::vector<int> occluded_by;  // clusters above this one
     std::vector<int> occludes;     // clusters below this one
-    // Clusters under this selected one and under nothing else: pieces of the
+    // Clusters under this one and under nothing else: pieces of the
     // same part (a standing arm's top edge over its base, a knob's head over
     // its foot: the part's own step splits it) or parts this one lies on. The
     // matcher tells them apart (matching/match.h, fragments).
@@ -60,6 +60,7 @@ struct SegmentationCounts {
     int convexity_cuts = 0;  // concave edges cut (convexity split enabled)
     int selected = 0, occluded = 0;
     int regained = 0, unclaimed = 0;
+    int unclaimed_clusters = 0;  // clusters made of unclaimed cells (cluster_unclaimed)
 };
 
 struct SegmentationResult {

@@ -117,6 +117,15 @@ struct SelectionParams {
 struct RestorationParams {
     bool enabled = true;
     int max_steps = 50;  // growth steps, one ring of grid 8-neighbours each
+    // The object cells no cluster regained, in groups apart from every
+    // cluster, become clusters too (the clustering rule, min_points
+    // included): the filter takes a steep face for sparse transition points
+    // (its points lie farther apart in 3-D than on flat tops), and of a
+    // steeply tilted part it can leave no cluster at all (a T at 38 deg, 31 k
+    // cells). Off: `eval --scenes 100 --seed 1` on: found 81.7 -> 82.8 %,
+    // picks 427 -> 430, but false picks 5 -> 6 (a leaning washer a box
+    // overhangs by 3 cells, the class of the other five).
+    bool cluster_unclaimed = false;
 
     template <class V>
     void visit(V& v) {
@@ -124,6 +133,9 @@ struct RestorationParams {
         v.number("max_steps", max_steps,
                  "growth steps from the filtered cluster, one ring of grid neighbours each", 1,
                  100000, "steps");
+        v.flag("cluster_unclaimed", cluster_unclaimed,
+               "cluster the object cells no cluster regained (steep faces the filter removed) "
+               "into clusters of their own");
     }
 };
 

@@ -137,6 +137,12 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
             unselected.cells.push_back(clusters[k].cells);
         }
     }
+    for (int k : unselected_cluster) {
+        unselected.unselected_fragments_of.emplace_back();
+        for (int f : clusters[static_cast<std::size_t>(k)].fragments)
+            unselected.unselected_fragments_of.back().push_back(
+                unselected_index[static_cast<std::size_t>(f)]);
+    }
     for (int k : out.selected) {
         unselected.fragments_of.emplace_back();
         for (int f : clusters[static_cast<std::size_t>(k)].fragments)

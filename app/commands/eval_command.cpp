@@ -81,6 +81,19 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
                                 c.box.row_min, c.box.row_max, c.box.col_min, c.box.col_max,
                                 by.empty() ? "" : ", under", by, joined);
         }
+        if (pieces[p].empty()) {  // where its cells went: clusters holding >= 5 % of them
+            for (std::size_t k = 0; k < clusters.size(); ++k) {
+                int mine = 0;
+                for (CellIndex i : clusters[k].cells)
+                    mine += truth.labels[static_cast<std::size_t>(i)] == static_cast<int>(p);
+                if (mine < 0.05 * truth.parts[p].visible_cells) continue;
+                const int major = majorityPart(truth, clusters[k].cells);
+                list += fmt::format(" (in {}: {} of its cells, {} cells of {}{})", k, mine,
+                                    clusters[k].cells.size(),
+                                    major >= 0 ? truth.parts[major].name : "no part",
+                                    clusters[k].selected ? " sel" : "");
+            }
+        }
         spdlog::debug("  part {} {} ({} visible{}{}) pieces:{}", p, truth.parts[p].name,
                       truth.parts[p].visible_cells, truth.parts[p].pickable ? "" : ", covered",
                       missed ? ", missed" : "", list);

@@ -89,6 +89,18 @@ MatchingParams smallSceneParams() {
     return params;
 }
 
+// Unselected clusters with the fragments of each matched cluster (and its
+// shared fragments: under it and under others too).
+UnselectedClusters unselectedClusters(std::vector<CellIndices> cells,
+                                      std::vector<std::vector<int>> fragments_of,
+                                      std::vector<std::vector<int>> shared_fragments_of = {}) {
+    UnselectedClusters u;
+    u.cells = std::move(cells);
+    u.fragments_of = std::move(fragments_of);
+    u.shared_fragments_of = std::move(shared_fragments_of);
+    return u;
+}
+
 double translationError(const Pick& p, const Eigen::Vector3d& truth) {
     return (p.T_world_part.translation() - truth).norm();
 }
@@ -99,7 +111,7 @@ TEST(Fragments, ThePiecesOfOnePartAreMatchedAsOne) {
     const CellIndices base = s.cellsAt(20, 40, 20, 40, 3.0f);
     ASSERT_EQ(bar.size(), 180u);
     ASSERT_EQ(base.size(), 400u);
-    const UnselectedClusters unselected{{base}, {{0}}, {}};
+    const UnselectedClusters unselected = unselectedClusters({base}, {{0}});
     const MatchResult m =
         matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(), unselected);
     ASSERT_TRUE(m.ok) << m.message;
@@ -131,7 +143,7 @@ TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
     const std::vector<Template> templates = {squareTemplate("small", 1, 14, 1.5f),
                                              squareTemplate("large", 2, 40, 5.0f)};
     const MatchResult m = matchClusters(s.map, {small}, templates, smallSceneParams(),
-                                        UnselectedClusters{{large}, {{0}}, {}});
+                                        unselectedClusters({large}, {{0}}));
     ASSERT_TRUE(m.ok) << m.message;
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_FALSE(m.clusters[0].joined_fragments);
@@ -144,7 +156,7 @@ TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
     MatchingParams no_test = smallSceneParams();
     no_test.fragment_explained_percent = 0.0;
     const MatchResult joined =
-        matchClusters(s.map, {small}, templates, no_test, UnselectedClusters{{large}, {{0}}, {}});
+        matchClusters(s.map, {small}, templates, no_test, unselectedClusters({large}, {{0}}));
     EXPECT_TRUE(joined.clusters[0].joined_fragments);
 }
 
@@ -160,12 +172,12 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
     const std::vector<Template> templates = {stepTemplate()};
     const MatchResult alone = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                            UnselectedClusters{{near_piece}, {{0}}, {}});
+                                            unselectedClusters({near_piece}, {{0}}));
     ASSERT_EQ(alone.picks.size(), 1u) << alone.clusters[0].reason;
     EXPECT_TRUE(alone.clusters[0].joined_fragments);
 
     const MatchResult m = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                        UnselectedClusters{{near_piece, far_piece}, {{0}}, {}});
+                                        unselectedClusters({near_piece, far_piece}, {{0}}));
     ASSERT_TRUE(m.ok) << m.message;
     EXPECT_TRUE(m.clusters[0].assigned);
     EXPECT_TRUE(m.clusters[0].covered);
@@ -185,7 +197,7 @@ TEST(Fragments, ASharedFragmentTheWinnerExplainsIsJoined) {
     const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
     const std::vector<Template> templates = {stepTemplate()};
     const MatchResult m = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                        UnselectedClusters{{near_piece, far_piece}, {{0}}, {{1}}});
+                                        unselectedClusters({near_piece, far_piece}, {{0}}, {{1}}));
     ASSERT_TRUE(m.ok) << m.message;
     ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
     EXPECT_TRUE(m.clusters[0].joined_fragments);
@@ -199,11 +211,33 @@ TEST(Fragments, ASharedFragmentTheWinnerExplainsIsJoined) {
     const CellIndices square = s.cellsAt(45, 55, 20, 30, 6.0f);
     const CellIndices base = s.cellsAt(20, 40, 20, 40, 3.0f);
     const MatchResult other = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                            UnselectedClusters{{base, square}, {{0}}, {{1}}});
+                                            unselectedClusters({base, square}, {{0}}, {{1}}));
     ASSERT_TRUE(other.clusters[0].assigned) << other.clusters[0].reason;
     EXPECT_TRUE(other.clusters[0].joined_fragments);
     EXPECT_TRUE(other.clusters[0].joined_unselected.empty());
     EXPECT_EQ(other.picks.size(), 1u) << other.clusters[0].reason;
+}
+
+// A reviewed cluster's own fragments (under it and nothing else) are its
+// pieces: the step block judged occluded whole (bar and base unselected, the
+// base under the bar only) is picked from the bar's review. Without that
+// relation the base is a hidden piece under another cluster: covered.
+TEST(Fragments, AReviewedClustersOwnFragmentIsNoHiddenPiece) {
+    const PlateScene s = stepScene(5);
+    const CellIndices bar = s.cellsAt(20, 40, 26, 50, 12.0f);
+    const CellIndices base = s.cellsAt(20, 40, 20, 25, 3.0f);
+    UnselectedClusters u = unselectedClusters({bar, base}, {});
+    u.unselected_fragments_of = {{1}, {}};
+    const MatchResult m = matchClusters(s.map, {}, {stepTemplate(5)}, smallSceneParams(), u);
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_EQ(m.picks.size(), 1u) << m.review_outcomes[0];
+    EXPECT_EQ(m.clusters[0].reviewed, 0);
+    EXPECT_LT(translationError(m.picks[0], {10, 10, 0}), 0.2);
+    u.unselected_fragments_of.clear();
+    const MatchResult hidden = matchClusters(s.map, {}, {stepTemplate(5)}, smallSceneParams(), u);
+    EXPECT_TRUE(hidden.picks.empty());
+    EXPECT_NE(hidden.review_outcomes[0].find("lies under another cluster"), std::string::npos)
+        << hidden.review_outcomes[0];
 }
 
 // The step block split at its middle (shadow col 15): neither bar nor base
@@ -239,7 +273,7 @@ TEST(Neighbours, ThePiecesOfOnePartSideBySideAreMatchedAsOne) {
     // The base lies under something else (segmentation did not select it):
     // joined all the same, and the part is found whole.
     const MatchResult under = matchClusters(s.map, {bar}, templates, smallSceneParams(),
-                                            UnselectedClusters{{base}, {{}}, {}});
+                                            unselectedClusters({base}, {{}}));
     ASSERT_TRUE(under.clusters[0].assigned) << under.clusters[0].reason;
     EXPECT_EQ(under.clusters[0].joined_unselected, std::vector<int>{0});
     EXPECT_LT(translationError(under.clusters[0].pick, {10.0, 10.0, 0.0}), 0.05);

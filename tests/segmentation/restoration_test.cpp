@@ -81,6 +81,22 @@ TEST_F(RestorationTest, OddGapTieGoesToLowerClusterAndStepsLimitGrowth) {
     EXPECT_FALSE(contains(s.clusters[0], map.index(0, 11)));
 }
 
+// cluster_unclaimed: the block beyond the gap, which no cluster reaches, is
+// a cluster of its own; a ledge 1 mm over the right cluster's edge (beyond
+// d_ThE, but touching it) is not: a face restoration missed, not a part.
+TEST_F(RestorationTest, UnclaimedSurfacesApartFromEveryClusterBecomeClusters) {
+    for (int r = 0; r < 10; ++r) map.at(r, 26) = {26 * 0.125f, r * 0.125f, 2.0f};
+    object = validCells(map);
+    metric.min_points = 5;
+    const Restoration r = restoreClusters(map, object, {left, right}, metric, {});
+    const std::vector<CellIndices> extra = unclaimedClusters(map, object, r.clusters, metric);
+    ASSERT_EQ(extra.size(), 1u);
+    EXPECT_EQ(extra[0].size(), 80u);
+    for (CellIndex i : extra[0]) EXPECT_GE(map.colOf(i), 32);
+    metric.min_points = 100;  // the block is then noise
+    EXPECT_TRUE(unclaimedClusters(map, object, r.clusters, metric).empty());
+}
+
 TEST_F(RestorationTest, ClusterCellsNeverChangeOwner) {
     // A cluster cell sits closer to the other cluster's cells than to its own: it
     // still stays where it is; only unowned cells move.
