@@ -192,10 +192,20 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
                      [](const Face& a, const Face& b) { return a.poses.size() > b.poses.size(); });
 
     // 2. One scan per face and yaw; its clusters are the template.
+    auto rolls = [&](const Face& f) {
+        return std::any_of(part.symmetries.begin(), part.symmetries.end(),
+                           [&](const sim::Symmetry& s) {
+                               return s.kind == sim::Symmetry::Kind::kContinuous &&
+                                      std::abs(s.axis.normalized().dot(f.up_in_part.normalized())) <
+                                          std::sin(params.same_face_deg * M_PI / 180.0);
+                           });
+    };
     int faces_kept = 0;
     for (const Face& f : faces) {
         if (faces_kept >= params.max_faces) break;
-        if (f.poses.size() < params.min_face_share * params.drops) break;
+        const double share = static_cast<double>(f.poses.size()) / params.drops;
+        if (share < params.min_face_share) break;
+        if (rolls(f) && share < params.min_rolling_face_share) continue;
         ++faces_kept;
         for (const Eigen::Isometry3d& rest :
              yawVariants(f.poses.front(), part.symmetries, params.yaws_per_face)) {

@@ -25,8 +25,15 @@ struct FaceSearchParams {
     // crowded real faces out (16 drops: four "faces" of a knob on its side,
     // no upright knob).
     double same_face_deg = 20.0;
-    int max_faces = 8;            // most frequent faces kept
-    double min_face_share = 0.1;  // a face seen in fewer drops than this share is dropped
+    int max_faces = 8;  // most frequent faces kept
+    // A face seen in fewer drops than this share is dropped; a face on which
+    // the part can roll (a continuous symmetry axis within same_face_deg of
+    // horizontal: a disc or washer on its rim) needs min_rolling_face_share.
+    // Rolling rests are marginal (the part leans or rolls on until it stops)
+    // and their templates are strips that pieces of other parts fit: with
+    // them at 3 %, knob pieces were taken for discs on their rim.
+    double min_face_share = 0.03;
+    double min_rolling_face_share = 0.1;
     // Scans per face, the rest turned about the vertical by 360 / n degrees
     // (n = this divided by the order of a vertical symmetry; one scan if it is
     // continuous). A tall part's self-shadow falls on a different side of it

@@ -82,7 +82,7 @@ int addFromMesh(const TemplateOptions& o) {
     faces.yaws_per_face = o.yaws;
     if (o.faces == "all") {
         faces.max_faces = 100;
-        faces.min_face_share = 0.0;
+        faces.min_face_share = faces.min_rolling_face_share = 0.0;
     }
     const PartTemplatesResult r =
         partTemplates(part, sensor, plate.model, segmentationParams(config), faces, o.seed);

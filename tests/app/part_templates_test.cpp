@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace pickcell {
@@ -97,6 +98,32 @@ TEST_F(PartTemplatesTest, AnAsymmetricPartIsScannedAtEveryYaw) {
     }
     f.yaws_per_face = 1;
     EXPECT_EQ(templatesOf("l_bracket", f).templates.size(), r.templates.size() / 4);
+}
+
+// A disc on its rim (its axis horizontal: it rolls) is seen in fewer than a
+// tenth of the drops: no template at the default shares, though faces of
+// other parts are kept down to 3 %; with rolling faces held to 3 % too it
+// is one. Every disc template rests flat (its axis up) by default.
+TEST_F(PartTemplatesTest, ARareRollingFaceIsNoTemplate) {
+    const sim::PartLibrary library = sim::PartLibrary::standard();
+    const sim::PartModel& disc = library.at("disc");
+    const auto continuous = std::find_if(
+        disc.symmetries.begin(), disc.symmetries.end(),
+        [](const sim::Symmetry& s) { return s.kind == sim::Symmetry::Kind::kContinuous; });
+    ASSERT_NE(continuous, disc.symmetries.end());
+    const Eigen::Vector3d axis = continuous->axis.normalized();
+    auto rolling = [&](const PartTemplate& t) {
+        return std::abs(upInPart(t.entry.tmpl.T_template_model).dot(axis)) < 0.5;
+    };
+    FaceSearchParams f;
+    const PartTemplatesResult r = templatesOf("disc", f);
+    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_FALSE(r.templates.empty());
+    for (const PartTemplate& t : r.templates) EXPECT_FALSE(rolling(t)) << t.entry.face;
+    f.min_rolling_face_share = f.min_face_share;
+    const PartTemplatesResult all = templatesOf("disc", f);
+    ASSERT_TRUE(all.ok) << all.message;
+    EXPECT_TRUE(std::any_of(all.templates.begin(), all.templates.end(), rolling)) << all.message;
 }
 
 }  // namespace
