@@ -36,8 +36,9 @@ Restoration restoreClusters(const RangeMap& map, const CellIndices& object_cells
                             const ClusteringParams& metric, const RestorationParams& params);
 
 // The object cells in none of the restored clusters, as clusters of their
-// own under the clustering rule (euclideanClusters: d_ThE, min_points);
-// smaller groups stay unclaimed (transition points, specks).
+// own under the clustering rule (euclideanClusters: d_ThE, min_points),
+// only the groups that touch no restored cluster (8-neighbours); the rest
+// stay unclaimed (transition points, specks, faces restoration missed).
 std::vector<CellIndices> unclaimedClusters(const RangeMap& map, const CellIndices& object_cells,
                                            const std::vector<CellIndices>& restored,
                                            const ClusteringParams& metric);

@@ -197,7 +197,7 @@ PartTemplatesResult partTemplates(const sim::PartModel& part, const sim::SensorP
                            [&](const sim::Symmetry& s) {
                                return s.kind == sim::Symmetry::Kind::kContinuous &&
                                       std::abs(s.axis.normalized().dot(f.up_in_part.normalized())) <
-                                          std::sin(params.same_face_deg * M_PI / 180.0);
+                                          std::sin(params.same_face_deg * kDegToRad);
                            });
     };
     int faces_kept = 0;

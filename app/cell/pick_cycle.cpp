@@ -126,7 +126,7 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
     std::vector<CellIndices> selected;
     UnselectedClusters unselected;
     std::vector<int> unselected_index(clusters.size(), -1);  // cluster -> unselected
-    std::vector<int> unselected_cluster;                     // unselected -> cluster
+    std::vector<int>& unselected_cluster = out.unselected;   // unselected -> cluster
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         if (clusters[k].selected) {
             selected.push_back(clusters[k].cells);
@@ -137,22 +137,23 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
             unselected.cells.push_back(clusters[k].cells);
         }
     }
-    for (int k : unselected_cluster) {
-        unselected.unselected_fragments_of.emplace_back();
-        for (int f : clusters[static_cast<std::size_t>(k)].fragments)
-            unselected.unselected_fragments_of.back().push_back(
-                unselected_index[static_cast<std::size_t>(f)]);
-    }
+    // Segmentation clusters (all unselected) as UnselectedClusters indices.
+    auto asUnselected = [&](const std::vector<int>& ks) {
+        std::vector<int> h;
+        for (int f : ks) h.push_back(unselected_index[static_cast<std::size_t>(f)]);
+        return h;
+    };
+    for (int k : unselected_cluster)
+        unselected.unselected_fragments_of.push_back(
+            asUnselected(clusters[static_cast<std::size_t>(k)].fragments));
     for (int k : out.selected) {
-        unselected.fragments_of.emplace_back();
-        for (int f : clusters[static_cast<std::size_t>(k)].fragments)
-            unselected.fragments_of.back().push_back(unselected_index[static_cast<std::size_t>(f)]);
-        unselected.shared_fragments_of.emplace_back();
-        for (int f : clusters[static_cast<std::size_t>(k)].occludes) {
-            if (clusters[static_cast<std::size_t>(f)].occluded_by.size() >= 2)
-                unselected.shared_fragments_of.back().push_back(
-                    unselected_index[static_cast<std::size_t>(f)]);
+        const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+        unselected.fragments_of.push_back(asUnselected(c.fragments));
+        std::vector<int> shared;  // under c and under others too
+        for (int f : c.occludes) {
+            if (clusters[static_cast<std::size_t>(f)].occluded_by.size() >= 2) shared.push_back(f);
         }
+        unselected.shared_fragments_of.push_back(asUnselected(shared));
     }
     if (models.templates.empty()) {
         out.message = out.report.error = "no templates: the cell cannot identify any part";

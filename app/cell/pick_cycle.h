@@ -37,6 +37,9 @@ struct CycleOutcome {
     SegmentationResult segmentation;
     MatchResult matching;       // matching.clusters[m] is segmentation cluster selected[m]
     std::vector<int> selected;  // indices of the selected segmentation clusters
+    // The segmentation cluster of each unselected one given to the matcher
+    // (UnselectedClusters::cells order; MatchResult::review_outcomes too).
+    std::vector<int> unselected;
     std::vector<Eigen::Isometry3d> T_world_model;  // per pick: the part's model pose
     CycleReport report;                            // picks in the robot frame, timings
 };

@@ -53,10 +53,8 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
                    const SceneScore& score) {
     const std::vector<SegmentedCluster>& clusters = cycle.segmentation.clusters;
     std::vector<int> unselected_index(clusters.size(), -1);
-    for (std::size_t k = 0, h = 0; k < clusters.size(); ++k) {
-        if (!clusters[k].selected || clusters[k].reviewed)
-            unselected_index[k] = static_cast<int>(h++);
-    }
+    for (std::size_t h = 0; h < cycle.unselected.size(); ++h)
+        unselected_index[static_cast<std::size_t>(cycle.unselected[h])] = static_cast<int>(h);
     std::vector<std::vector<int>> pieces(truth.parts.size());
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         const int part = majorityPart(truth, clusters[k].cells);
