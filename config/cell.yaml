@@ -142,6 +142,8 @@ matching:
   max_unseen_percent: 20
   # which picks need no higher surface within clearance_cells of their outline: all, or only the joined and reviewed ones (overruled) (all | overruled)
   crowding_check: all
+  # which picks need no unseen cell in a shadow reaching a higher surface: all, or only the joined and reviewed ones (overruled) (all | overruled)
+  dark_contact_check: overruled
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # match each cluster together with the clusters only it lies over, as one part if its template explains every piece, picked only in the clear (true | false)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace pickcell {
 namespace {
@@ -48,6 +49,99 @@ CellRect extent(const RangeMap& scene, const std::unordered_map<CellIndex, doubl
     return b;
 }
 
+// True if the aligned template explains the scene cell i: at the cell or one
+// of its 4-neighbours (footprint sampling leaves holes, a steep flank's top
+// falls in the next cell) its top lies within margin_mm of the scene's z.
+bool explainedAt(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
+                 double up, CellIndex i, double margin_mm) {
+    const Point3f& s = scene[i];
+    if (!s.valid()) return false;
+    const int row = scene.rowOf(i), col = scene.colOf(i), cols = scene.cols();
+    const CellIndex around[5] = {i, row > 0 ? i - cols : i, row + 1 < scene.rows() ? i + cols : i,
+                                 col > 0 ? i - 1 : i, col + 1 < cols ? i + 1 : i};
+    for (CellIndex n : around) {
+        const auto it = top.find(n);
+        if (it != top.end() && std::abs(up * s.z - it->second) <= margin_mm) return true;
+    }
+    return false;
+}
+
+// How far (cells) a cluster cell may lie from the aligned template's top and
+// still be the part at that height: footprint sampling and the fit's error on
+// a part whose scan and model differ a little (a blob's cells 0.7-1.5 mm above
+// its aligned model one cell away, within 0.5 mm two cells away; 100 scenes).
+constexpr int kOwnReach = 2;
+
+// The aligned template's highest top within kOwnReach cells (Chebyshev) of
+// each cell, dense over the footprint's extent: a separable max filter, so a
+// lookup costs one read however many cells ask.
+class TopNearby {
+public:
+    TopNearby(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top)
+        : scene_(scene) {
+        if (top.empty()) return;
+        box_ = extent(scene, top, kOwnReach, true);
+        cols_ = box_.c1 - box_.c0 + 1;
+        const int rows = box_.r1 - box_.r0 + 1;
+        std::vector<double> at(static_cast<std::size_t>(rows) * cols_, kNone), row_max(at.size());
+        for (const auto& [i, h] : top) at[slot(scene.rowOf(i), scene.colOf(i))] = h;
+        const int k = kOwnReach;
+        for (int r = 0; r < rows; ++r)
+            for (int c = 0; c < cols_; ++c) {
+                double m = kNone;
+                for (int d = std::max(0, c - k); d <= std::min(cols_ - 1, c + k); ++d)
+                    m = std::max(m, at[static_cast<std::size_t>(r) * cols_ + d]);
+                row_max[static_cast<std::size_t>(r) * cols_ + c] = m;
+            }
+        highest_.assign(at.size(), kNone);
+        for (int r = 0; r < rows; ++r)
+            for (int c = 0; c < cols_; ++c)
+                for (int d = std::max(0, r - k); d <= std::min(rows - 1, r + k); ++d)
+                    highest_[static_cast<std::size_t>(r) * cols_ + c] =
+                        std::max(highest_[static_cast<std::size_t>(r) * cols_ + c],
+                                 row_max[static_cast<std::size_t>(d) * cols_ + c]);
+    }
+
+    // True if the scene cell lies more than margin_mm above every top near
+    // it, or near no top at all.
+    bool above(CellIndex i, double up, double margin_mm) const {
+        const Point3f& s = scene_[i];
+        if (!s.valid()) return false;
+        const int row = scene_.rowOf(i), col = scene_.colOf(i);
+        if (highest_.empty() || row < box_.r0 || row > box_.r1 || col < box_.c0 || col > box_.c1)
+            return true;
+        return up * s.z > highest_[slot(row, col)] + margin_mm;
+    }
+
+private:
+    static constexpr double kNone = -std::numeric_limits<double>::infinity();
+    std::size_t slot(int row, int col) const {
+        return static_cast<std::size_t>(row - box_.r0) * cols_ + (col - box_.c0);
+    }
+    const RangeMap& scene_;
+    CellRect box_{0, -1, 0, -1};
+    int cols_ = 0;
+    std::vector<double> highest_;
+};
+
+// True if the scene cell is the part itself: a cell of the cluster, unless
+// it and 3 or more of its 8 neighbours (a surface, not an edge speck) lie
+// above the aligned template's top (TopNearby::above). Such a cluster cell is
+// not the part, whatever segmentation gave it to: restoration hands a
+// cluster every unclaimed object cell in its region, the faces of a part
+// lying on it too when the statistical filter removed that part whole, and
+// a part touching the cluster's can be one cluster with it.
+bool partItself(const RangeMap& scene, const ClusterView& cluster, const TopNearby& top, double up,
+                CellIndex i, double margin_mm) {
+    const int w = cluster.windowIndex(scene.rowOf(i), scene.colOf(i));
+    if (w < 0 || !cluster.valid(w)) return false;
+    if (!top.above(i, up, margin_mm)) return true;
+    int above = 0;
+    forEachNeighbour8(i, scene.rows(), scene.cols(),
+                      [&](CellIndex n) { above += top.above(n, up, margin_mm) ? 1 : 0; });
+    return above < 3;
+}
+
 }  // namespace
 
 std::unordered_map<CellIndex, double> templateTop(
@@ -73,25 +167,11 @@ double explainedPercent(const RangeMap& scene, const std::unordered_map<CellInde
                         double up, const CellIndices& cells, double margin_mm,
                         const std::unordered_map<CellIndex, double>* silhouette_top) {
     if (cells.empty()) return 0.0;
-    const int cols = scene.cols();
     std::size_t explained = 0;
-    for (CellIndex i : cells) {
-        const Point3f& s = scene[i];
-        if (!s.valid()) continue;
-        const int row = scene.rowOf(i), col = scene.colOf(i);
-        const CellIndex around[5] = {i, row > 0 ? i - cols : i,
-                                     row + 1 < scene.rows() ? i + cols : i, col > 0 ? i - 1 : i,
-                                     col + 1 < cols ? i + 1 : i};
-        auto near = [&](const std::unordered_map<CellIndex, double>& surface) {
-            for (CellIndex n : around) {
-                const auto it = surface.find(n);
-                if (it != surface.end() && std::abs(up * s.z - it->second) <= margin_mm)
-                    return true;
-            }
-            return false;
-        };
-        if (near(top) || (silhouette_top && near(*silhouette_top))) ++explained;
-    }
+    for (CellIndex i : cells)
+        if (explainedAt(scene, top, up, i, margin_mm) ||
+            (silhouette_top && explainedAt(scene, *silhouette_top, up, i, margin_mm)))
+            ++explained;
     return 100.0 * static_cast<double>(explained) / static_cast<double>(cells.size());
 }
 
@@ -103,14 +183,25 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     const double up = cluster.projection.towardSensor();
     const std::unordered_map<CellIndex, double> top =
         templateTop(scene, cluster.projection, template_points, T_world_part);
+    const std::unordered_map<CellIndex, double> outline =
+        silhouette.empty() ? std::unordered_map<CellIndex, double>{}
+                           : templateTop(scene, cluster.projection, silhouette, T_world_part);
+    std::optional<TopNearby> outline_nearby, top_nearby;
     // Something else's surface above the part's top at a cell: cover.
     auto coveredAt = [&](CellIndex i, double h) {
         const Point3f& s = scene[i];
         if (!s.valid() || !(up * s.z > h + margin_mm)) return false;
-        const int row = scene.rowOf(i), col = scene.colOf(i);
-        const int w = cluster.windowIndex(row, col);
-        if (w >= 0 && cluster.valid(w)) return false;  // the part itself
-        return onSurface(scene, row, col);
+        // Only a cluster cell above the part needs the (dense) nearby tops.
+        const int w = cluster.windowIndex(scene.rowOf(i), scene.colOf(i));
+        if (w >= 0 && cluster.valid(w)) {
+            if (!outline.empty()) {
+                if (!outline_nearby) outline_nearby.emplace(scene, outline);
+                if (partItself(scene, cluster, *outline_nearby, up, i, margin_mm)) return false;
+            }
+            if (!top_nearby) top_nearby.emplace(scene, top);
+            if (partItself(scene, cluster, *top_nearby, up, i, margin_mm)) return false;
+        }
+        return onSurface(scene, scene.rowOf(i), scene.colOf(i));
     };
     out.footprint_cells = static_cast<int>(top.size());
     for (const auto& [i, h] : top) {
@@ -124,8 +215,6 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         if (silhouette.empty() && coveredAt(i, h)) ++out.covered_cells;
     }
     if (silhouette.empty()) return out;
-    const std::unordered_map<CellIndex, double> outline =
-        templateTop(scene, cluster.projection, silhouette, T_world_part);
     for (const auto& [i, h] : outline) {
         if (!innerCell(scene, outline, i)) continue;
         ++out.silhouette_cells;
@@ -142,6 +231,7 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
+    const TopNearby nearby(scene, outline);
     // Dense window around the outline, clearance_cells wider on every side.
     const int k = clearance_cells;
     const CellRect window = extent(scene, outline, k, true);
@@ -170,8 +260,8 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
             const int row = r0 + r, col = c0 + c;
             const Point3f& s = scene.at(row, col);
             if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
-            const int w = cluster.windowIndex(row, col);
-            if (w >= 0 && cluster.valid(w)) continue;  // the part itself
+            if (partItself(scene, cluster, nearby, up, scene.index(row, col), margin_mm))
+                continue;
             crowded += onSurface(scene, row, col) ? 1 : 0;
         }
     }
@@ -184,6 +274,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
     const double up = cluster.projection.towardSensor();
     const std::unordered_map<CellIndex, double> outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
+    const TopNearby nearby(scene, outline);
     const int cols = scene.cols();
     const CellRect window = extent(scene, outline, reach_cells, false);
     auto inWindow = [&](int r, int c) {
@@ -227,8 +318,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                         if (region.emplace(n, id).second) stack.push_back(n);
                         continue;
                     }
-                    const int w = cluster.windowIndex(r, c);
-                    if (w >= 0 && cluster.valid(w)) continue;  // the part itself
+                    if (partItself(scene, cluster, nearby, up, n, margin_mm)) continue;
                     foreign.push_back(up * p.z);
                 }
             }

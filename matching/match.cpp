@@ -271,6 +271,23 @@ std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const 
            std::to_string(m.crowding_cells) + " cells close to it";
 }
 
+// Why the aligned part may be covered in the dark: unseen cells of it in a
+// shadow that reaches a higher surface (darkContactCells). Empty if none; sets
+// m.dark_contact_cells.
+std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
+                              const PreparedTemplate& p, ClusterMatch& m,
+                              const MatchingParams& params) {
+    const TemplateScore& s = m.scores[m.pick.template_index];
+    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
+    m.dark_contact_cells =
+        darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
+                         params.cover_margin_mm);
+    if (m.dark_contact_cells > 0)
+        return "may be covered: " + std::to_string(m.dark_contact_cells) +
+               " unseen cells of it lie in a shadow that reaches a higher surface";
+    return "";
+}
+
 // A match that overrules segmentation's occlusion judgment (a reviewed
 // cluster, or fragments joined to their cluster) is picked only if the part
 // is in the clear: not crowded, little of it unseen, and no shadow on it that
@@ -286,14 +303,7 @@ std::string clearReason(const RangeMap& scene, const ClusterView& view, const Pr
     if (std::max(s.cover.percentOfFootprint(s.cover.unseen_cells), silhouette_unseen) >
         params.clear_max_unseen_percent)
         return "may be covered: too much of it unseen to overrule segmentation's occlusion";
-    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
-    m.dark_contact_cells =
-        darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
-                         params.cover_margin_mm);
-    if (m.dark_contact_cells > 0)
-        return "may be covered: " + std::to_string(m.dark_contact_cells) +
-               " unseen cells of it lie in a shadow that reaches a higher surface";
-    return "";
+    return darkContactReason(scene, view, p, m, params);
 }
 
 // Templates of one view by footprint area, closest to the cluster's first:
@@ -456,8 +466,10 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::string reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
         if (reason.empty() && overrules)
             reason = clearReason(scene, views[v], prepared[t], m, params);
-        else if (reason.empty() && params.crowding_check == "all")
+        if (reason.empty() && !overrules && params.crowding_check == "all")
             reason = crowdedReason(scene, views[v], prepared[t], m, params);
+        if (reason.empty() && !overrules && params.dark_contact_check == "all")
+            reason = darkContactReason(scene, views[v], prepared[t], m, params);
         m.covered = !reason.empty();
         if (m.covered) {
             m.reason = reason;

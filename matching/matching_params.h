@@ -61,6 +61,11 @@ struct MatchingParams {
     // reviewed matches below. `eval --scenes 100 --seed 1`: overruled 455
     // picks, 12 false; all 413 picks, 5 false.
     std::string crowding_check = "all";
+    // all: every pick also needs no unseen cell of its aligned footprint in a
+    // shadow that reaches a higher surface (darkContactCells, within
+    // clear_shadow_reach_cells): a neighbour's overhang over the part that the
+    // sensor did not see. overruled: only the joined and reviewed matches.
+    std::string dark_contact_check = "overruled";
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -195,6 +200,10 @@ struct MatchingParams {
         v.choice("crowding_check", crowding_check,
                  "which picks need no higher surface within clearance_cells of their outline: "
                  "all, or only the joined and reviewed ones (overruled)",
+                 {"all", "overruled"});
+        v.choice("dark_contact_check", dark_contact_check,
+                 "which picks need no unseen cell in a shadow reaching a higher surface: all, "
+                 "or only the joined and reviewed ones (overruled)",
                  {"all", "overruled"});
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,

@@ -337,6 +337,36 @@ TEST(CoverCheck, CrowdingCountsHigherSurfacesCloseToTheOutline) {
     EXPECT_GE(crowdingCells(over.map, view, over.template_points, I, 0, 0.5), 50);
 }
 
+// Segmentation can give a part's cluster the cells of what lies on it (one
+// cluster for two touching parts; restoration handing over the faces of a
+// part the filter removed). Such cells are not the part: the aligned
+// template does not reach up to them.
+TEST(CoverCheck, ACoverInsideThePartsOwnClusterIsStillCover) {
+    SquareScene s;
+    s.lay(30, 45, 35, 50, 9.0f);  // over the corner, and in the cluster with the part
+    CellIndices merged = s.part;
+    for (int r = 30; r < 45; ++r)
+        for (int c = 40; c < 50; ++c) merged.push_back(s.map.index(r, c));
+    EXPECT_EQ(s.check(merged, 0.5).covered_cells, 50);
+    const ClusterView view = makeClusterView(s.map, merged, MatchingParams{});
+    EXPECT_GE(crowdingCells(s.map, view, s.template_points, Eigen::Isometry3d::Identity(), 0, 0.5),
+              50);
+    // A taller neighbour touching the flank, in the same cluster: crowding.
+    SquareScene beside;
+    beside.lay(20, 40, 40, 46, 9.0f);
+    CellIndices both = beside.part;
+    for (int r = 20; r < 40; ++r)
+        for (int c = 40; c < 46; ++c) both.push_back(beside.map.index(r, c));
+    const ClusterView both_view = makeClusterView(beside.map, both, MatchingParams{});
+    EXPECT_EQ(crowdingCells(beside.map, both_view, beside.template_points,
+                            Eigen::Isometry3d::Identity(), 3, 0.5),
+              60);  // cols 40-42, the three within reach of the outline
+    // A speck of the cluster over the part (an edge artefact) is the part.
+    SquareScene speck;
+    speck.lay(30, 31, 30, 31, 9.0f);
+    EXPECT_EQ(speck.check(speck.part, 0.5).covered_cells, 0);
+}
+
 // review_occluded: a cluster segmentation left unselected is matched too and
 // becomes a pick (appended, marked reviewed) only if it is in the clear.
 TEST(CoverCheck, AReviewedClusterIsPickedOnlyInTheClear) {
