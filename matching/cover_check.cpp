@@ -319,6 +319,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                         continue;
                     }
                     if (partItself(scene, cluster, nearby, up, n, margin_mm)) continue;
+                    if (!onSurface(scene, r, c)) continue;  // an outlier is no surface
                     foreign.push_back(up * p.z);
                 }
             }

@@ -6,9 +6,11 @@
 // when the boxes miss each other or the overlap holds only one cluster's points.
 // Once the template is aligned, the question can be asked cell by cell: the
 // aligned template predicts the part's top surface in every cell of its
-// footprint; a scene cell there that is not the cluster's own and lies more than
-// a margin nearer the sensor than the prediction is something on top of the part
-// (if it is a surface, not a speck: 3 or more neighbours at its height).
+// footprint; a scene cell there that lies more than a margin nearer the sensor
+// than the prediction is something on top of the part (if it is a surface,
+// not a speck: 3 or more neighbours at its height), even if segmentation gave
+// it to the part's cluster: a cell of the cluster is the part only where the
+// aligned template reaches up to it (within the margin, 2 cells around).
 // The same prediction is compared with what the sensor saw below it (a
 // surface seen farther than the prediction: the part cannot be there) and
 // with what it did not see at all (no data: something may hide there);
@@ -64,7 +66,7 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,
                       const std::vector<Eigen::Vector3f>& silhouette = {});
 
-// Scene cells, not the cluster's own, within clearance_cells (Chebyshev) of
+// Scene cells, not the part itself (as above), within clearance_cells (Chebyshev) of
 // the aligned outline (silhouette if known, else the scanned points) whose
 // surface lies more than margin_mm above the outline's highest z at a cell
 // that close: a neighbour over or pressed against the part's flank, which
@@ -76,7 +78,7 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 
 // Unseen cells of the aligned footprint (silhouette if known) in regions of
 // no data that enter it at an inner cell and reach, within reach_cells of the footprint's box,
-// a surface (not the cluster's own) higher than the part where the region
+// a surface (not the part's own, not an outlier) higher than the part where the region
 // enters it, or leaves that window: what the sensor did not see there may be
 // that surface's overhang lying on the part (a cover hidden in its own or a
 // neighbour's shadow).

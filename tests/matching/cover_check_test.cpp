@@ -439,6 +439,9 @@ TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
     SquareScene lit = scene(9.0f);         // the gap seen: the shadow ends at the plate
     lit.lay(20, 40, 40, 44, 0.0f);
     EXPECT_EQ(dark(lit, 20), 0);
+    SquareScene speck = scene(3.0f);  // one outlier high in the gap is no surface
+    speck.lay(30, 31, 42, 43, 40.0f);
+    EXPECT_EQ(dark(speck, 20), 0);
 }
 
 // A flat top holds x, y and yaw only through the few template points off the
