@@ -137,7 +137,10 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
     }
 
     for (const JudgedPick& c : judgePicks(outcome, truth, params)) {
-        ++s.picks;
+        if (++s.picks == 1) {
+            s.first_pick_false = !c.false_reason.empty();
+            s.first_pick_right = !s.first_pick_false;
+        }
         if (c.has_error) {
             s.pose_error_mm.push_back(c.error_mm);
             s.pose_error_deg.push_back(c.error_deg);
@@ -162,7 +165,8 @@ Spread spread(std::vector<double> values) {
 
 nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
     int pickable = 0, found = 0, selected = 0, covered = 0, identified = 0, misidentified = 0,
-        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0, reviewed = 0;
+        unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0, reviewed = 0,
+        first_right = 0, first_false = 0;
     std::vector<double> err_mm, err_deg, cycle;
     std::map<std::string, std::vector<double>> stages;
     nlohmann::json false_list = nlohmann::json::array();
@@ -180,6 +184,8 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
         joined += s.joined_fragments;
         reviewed += s.reviewed;
         picks += s.picks;
+        first_right += s.first_pick_right ? 1 : 0;
+        first_false += s.first_pick_false ? 1 : 0;
         failed += s.cycle_ok ? 0 : 1;
         err_mm.insert(err_mm.end(), s.pose_error_mm.begin(), s.pose_error_mm.end());
         err_deg.insert(err_deg.end(), s.pose_error_deg.begin(), s.pose_error_deg.end());
@@ -224,6 +230,8 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
             {"picks", picks},
             {"false_picks", false_list.size()},
             {"false_pick_list", false_list},
+            {"first_picks_right", first_right},
+            {"first_picks_false", first_false},
             {"pose_error_mm", spreadJson(spread(err_mm), true)},
             {"pose_error_deg", spreadJson(spread(err_deg), true)},
             {"stage_ms", stage_ms},
@@ -283,6 +291,10 @@ std::string summaryTable(const std::vector<SceneScore>& scenes) {
             f["error_mm"].get<double>(), f["error_deg"].get<double>());
         out += line;
     }
+    row("first picks right / false", std::to_string(j["first_picks_right"].get<int>()) + " / " +
+                                         std::to_string(j["first_picks_false"].get<int>()) +
+                                         " of " + std::to_string(j["scenes"].get<int>()) +
+                                         " scans");
     out += "time\n";
     for (const auto& [stage, s] : j["stage_ms"].items()) {
         row((stage + ", ms").c_str(), spreadText(s, "%.1f"));

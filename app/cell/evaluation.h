@@ -57,6 +57,9 @@ struct SceneScore {
     int unassigned = 0;         // ... left without a match
     int picks = 0;
     std::vector<JudgedPick> false_picks;
+    // The first pick (the robot's next part; a cell that picks one part per
+    // scan takes only this one): right, false, or neither when there is none.
+    bool first_pick_right = false, first_pick_false = false;
     std::vector<uint8_t> found;         // per part: pickable and found (pickable_found counts them)
     std::vector<double> pose_error_mm;  // per pick of a correctly identified cluster
     std::vector<double> pose_error_deg;  // (symmetry-aware)

@@ -102,6 +102,8 @@ TEST(Evaluation, CountsEveryMetricOfABuiltScene) {
     EXPECT_EQ(s.false_picks[2].truth, "box");
     // Pose errors of the picks whose part is right: 2, 0, 0 mm.
     EXPECT_EQ(s.pose_error_mm.size(), 3u);
+    EXPECT_TRUE(s.first_pick_false);  // the washer 2 mm off is the first pick
+    EXPECT_FALSE(s.first_pick_right);
 }
 
 TEST(Evaluation, AGoodPoseWithinTheBoundsIsNoFalsePick) {
@@ -109,6 +111,12 @@ TEST(Evaluation, AGoodPoseWithinTheBoundsIsNoFalsePick) {
     b.outcome.T_world_model[0].translation().x() = 0.9;  // 0.9 mm: within 1 mm
     const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
     EXPECT_EQ(s.false_picks.size(), 2u);
+    EXPECT_TRUE(s.first_pick_right);
+    EXPECT_FALSE(s.first_pick_false);
+    b.outcome.report.picks.clear();  // no pick: the first is neither
+    b.outcome.matching.picks.clear();
+    const SceneScore none = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    EXPECT_FALSE(none.first_pick_right || none.first_pick_false);
 }
 
 TEST(Evaluation, AMergedClusterIsUnderSegmentedAndFindsNoPart) {
@@ -174,6 +182,8 @@ TEST(Evaluation, SummaryJsonHasTheDocumentedKeysAndSums) {
     EXPECT_EQ(j["covered_selected"], 2);
     EXPECT_DOUBLE_EQ(j["identification_rate"].get<double>(), 6.0 / 8.0);
     EXPECT_EQ(j["false_picks"], 6);
+    EXPECT_EQ(j["first_picks_right"], 0);
+    EXPECT_EQ(j["first_picks_false"], 2);
     EXPECT_DOUBLE_EQ(j["pose_error_mm"]["max"].get<double>(), 2.0);
     EXPECT_DOUBLE_EQ(j["stage_ms"]["matching"]["median"].get<double>(), 12.0);
     for (const char* k : {"median", "p95", "max"}) EXPECT_TRUE(j["pose_error_deg"].contains(k));
