@@ -449,6 +449,28 @@ TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
 // weak direction (this square, 2 columns shadowed: OF 19 % after the coarse
 // stage, no match). The coarse stage keeps a hypothesis' start when its ICP
 // made it worse.
+// dark_contact_check: all holds every pick to the dark-contact test, not
+// only the joined and reviewed ones: a part whose unseen edge lies in a
+// shadow reaching a taller neighbour (4 cells away: not crowded) may have
+// that neighbour's overhang on it.
+TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow) {
+    SquareScene s;  // no plate seen: nothing to hold the template off the dark columns
+    for (int r = 20; r < 40; ++r)
+        for (int c = 38; c < 40; ++c) s.map.at(r, c) = Point3f{};  // 2 columns of the part
+    s.lay(20, 40, 44, 50, 9.0f);
+    const CellIndices seen = visiblePart(s, 20, 40, 38, 40);
+    const Template square = flatTemplate("square", 1, 20);
+    MatchingParams params = smallSceneParams();
+    const MatchResult by_default = matchClusters(s.map, {seen}, {square}, params);
+    ASSERT_TRUE(by_default.clusters[0].assigned) << by_default.clusters[0].reason;
+    EXPECT_EQ(by_default.picks.size(), 1u) << by_default.clusters[0].reason;
+    params.dark_contact_check = "all";
+    const MatchResult all = matchClusters(s.map, {seen}, {square}, params);
+    EXPECT_TRUE(all.clusters[0].covered);
+    EXPECT_GT(all.clusters[0].dark_contact_cells, 0);
+    EXPECT_TRUE(all.picks.empty());
+}
+
 TEST(CoverCheck, AFlatPartWithAShadowedEdgeIsStillAligned) {
     for (const int cut : {20, 38}) {  // 2 columns unseen on either side
         SquareScene s;
