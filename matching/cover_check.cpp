@@ -52,8 +52,8 @@ CellRect extent(const RangeMap& scene, const std::unordered_map<CellIndex, doubl
 // True if the aligned template explains the scene cell i: at the cell or one
 // of its 4-neighbours (footprint sampling leaves holes, a steep flank's top
 // falls in the next cell) its top lies within margin_mm of the scene's z.
-bool explainedAt(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                 double up, CellIndex i, double margin_mm) {
+bool explainedAt(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
+                 CellIndex i, double margin_mm) {
     const Point3f& s = scene[i];
     if (!s.valid()) return false;
     const int row = scene.rowOf(i), col = scene.colOf(i), cols = scene.cols();
@@ -66,40 +66,63 @@ bool explainedAt(const RangeMap& scene, const std::unordered_map<CellIndex, doub
     return false;
 }
 
+// A footprint's heights on a dense grid over its extent widened by k cells
+// (clipped to the map), each cell holding the extreme (`pick`: the min or
+// the max) of the heights within k cells (Chebyshev) of it, `none` where no
+// footprint cell is that close: a separable filter, along rows then columns.
+struct ExtremeGrid {
+    CellRect box;
+    int cols = 0;
+    std::vector<double> value;
+    bool contains(int row, int col) const {
+        return row >= box.r0 && row <= box.r1 && col >= box.c0 && col <= box.c1;
+    }
+    double at(int row, int col) const {
+        return value[static_cast<std::size_t>(row - box.r0) * cols + (col - box.c0)];
+    }
+};
+
+template <class Pick>
+ExtremeGrid extremeWithin(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
+                          int k, double none, Pick pick) {
+    ExtremeGrid g;
+    g.box = extent(scene, top, k, true);
+    g.cols = g.box.c1 - g.box.c0 + 1;
+    const int rows = g.box.r1 - g.box.r0 + 1, cols = g.cols;
+    auto slot = [cols](int r, int c) { return static_cast<std::size_t>(r) * cols + c; };
+    std::vector<double> at(static_cast<std::size_t>(rows) * cols, none), along_row(at.size());
+    for (const auto& [i, h] : top)
+        at[slot(scene.rowOf(i) - g.box.r0, scene.colOf(i) - g.box.c0)] = h;
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+            double m = none;
+            for (int d = std::max(0, c - k); d <= std::min(cols - 1, c + k); ++d)
+                m = pick(m, at[slot(r, d)]);
+            along_row[slot(r, c)] = m;
+        }
+    g.value.assign(at.size(), none);
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c)
+            for (int d = std::max(0, r - k); d <= std::min(rows - 1, r + k); ++d)
+                g.value[slot(r, c)] = pick(g.value[slot(r, c)], along_row[slot(d, c)]);
+    return g;
+}
+
 // How far (cells) a cluster cell may lie from the aligned template's top and
 // still be the part at that height: footprint sampling and the fit's error on
 // a part whose scan and model differ a little (a blob's cells 0.7-1.5 mm above
 // its aligned model one cell away, within 0.5 mm two cells away; 100 scenes).
 constexpr int kOwnReach = 2;
 
-// The aligned template's highest top within kOwnReach cells (Chebyshev) of
-// each cell, dense over the footprint's extent: a separable max filter, so a
-// lookup costs one read however many cells ask.
+// The aligned template's highest top within kOwnReach cells of each cell
+// (extremeWithin), so a lookup costs one read however many cells ask.
 class TopNearby {
-public:
+  public:
     TopNearby(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top)
         : scene_(scene) {
         if (top.empty()) return;
-        box_ = extent(scene, top, kOwnReach, true);
-        cols_ = box_.c1 - box_.c0 + 1;
-        const int rows = box_.r1 - box_.r0 + 1;
-        std::vector<double> at(static_cast<std::size_t>(rows) * cols_, kNone), row_max(at.size());
-        for (const auto& [i, h] : top) at[slot(scene.rowOf(i), scene.colOf(i))] = h;
-        const int k = kOwnReach;
-        for (int r = 0; r < rows; ++r)
-            for (int c = 0; c < cols_; ++c) {
-                double m = kNone;
-                for (int d = std::max(0, c - k); d <= std::min(cols_ - 1, c + k); ++d)
-                    m = std::max(m, at[static_cast<std::size_t>(r) * cols_ + d]);
-                row_max[static_cast<std::size_t>(r) * cols_ + c] = m;
-            }
-        highest_.assign(at.size(), kNone);
-        for (int r = 0; r < rows; ++r)
-            for (int c = 0; c < cols_; ++c)
-                for (int d = std::max(0, r - k); d <= std::min(rows - 1, r + k); ++d)
-                    highest_[static_cast<std::size_t>(r) * cols_ + c] =
-                        std::max(highest_[static_cast<std::size_t>(r) * cols_ + c],
-                                 row_max[static_cast<std::size_t>(d) * cols_ + c]);
+        highest_ = extremeWithin(scene, top, kOwnReach, kNone,
+                                 [](double a, double b) { return std::max(a, b); });
     }
 
     // True if the scene cell lies more than margin_mm above every top near
@@ -108,20 +131,14 @@ public:
         const Point3f& s = scene_[i];
         if (!s.valid()) return false;
         const int row = scene_.rowOf(i), col = scene_.colOf(i);
-        if (highest_.empty() || row < box_.r0 || row > box_.r1 || col < box_.c0 || col > box_.c1)
-            return true;
-        return up * s.z > highest_[slot(row, col)] + margin_mm;
+        if (highest_.value.empty() || !highest_.contains(row, col)) return true;
+        return up * s.z > highest_.at(row, col) + margin_mm;
     }
 
-private:
+  private:
     static constexpr double kNone = -std::numeric_limits<double>::infinity();
-    std::size_t slot(int row, int col) const {
-        return static_cast<std::size_t>(row - box_.r0) * cols_ + (col - box_.c0);
-    }
     const RangeMap& scene_;
-    CellRect box_{0, -1, 0, -1};
-    int cols_ = 0;
-    std::vector<double> highest_;
+    ExtremeGrid highest_;
 };
 
 // True if the scene cell is the part itself: a cell of the cluster, unless
@@ -232,36 +249,18 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     const TopNearby nearby(scene, outline);
-    // Dense window around the outline, clearance_cells wider on every side.
-    const int k = clearance_cells;
-    const CellRect window = extent(scene, outline, k, true);
-    const int r0 = window.r0, c0 = window.c0;
-    const int rows = window.r1 - r0 + 1, cols = window.c1 - c0 + 1;
+    // Per cell near the outline, its lowest height within clearance_cells:
+    // a surface above it there is higher than the part where they meet.
     constexpr double kNone = std::numeric_limits<double>::infinity();
-    std::vector<double> lowest(static_cast<std::size_t>(rows) * cols, kNone), pass(lowest.size());
-    for (const auto& [i, h] : outline)
-        lowest[static_cast<std::size_t>(scene.rowOf(i) - r0) * cols + (scene.colOf(i) - c0)] = h;
-    // Per cell, the lowest outline height within k cells (a separable min
-    // filter): a surface above it there is higher than the part where they meet.
-    for (int r = 0; r < rows; ++r) {
-        for (int c = 0; c < cols; ++c) {
-            double m = kNone;
-            for (int d = std::max(0, c - k); d <= std::min(cols - 1, c + k); ++d)
-                m = std::min(m, lowest[static_cast<std::size_t>(r) * cols + d]);
-            pass[static_cast<std::size_t>(r) * cols + c] = m;
-        }
-    }
+    const ExtremeGrid lowest = extremeWithin(scene, outline, clearance_cells, kNone,
+                                             [](double a, double b) { return std::min(a, b); });
     int crowded = 0;
-    for (int r = 0; r < rows; ++r) {
-        for (int c = 0; c < cols; ++c) {
-            double h = kNone;
-            for (int d = std::max(0, r - k); d <= std::min(rows - 1, r + k); ++d)
-                h = std::min(h, pass[static_cast<std::size_t>(d) * cols + c]);
-            const int row = r0 + r, col = c0 + c;
+    for (int row = lowest.box.r0; row <= lowest.box.r1; ++row) {
+        for (int col = lowest.box.c0; col <= lowest.box.c1; ++col) {
+            const double h = lowest.at(row, col);
             const Point3f& s = scene.at(row, col);
             if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
-            if (partItself(scene, cluster, nearby, up, scene.index(row, col), margin_mm))
-                continue;
+            if (partItself(scene, cluster, nearby, up, scene.index(row, col), margin_mm)) continue;
             crowded += onSurface(scene, row, col) ? 1 : 0;
         }
     }
