@@ -450,19 +450,14 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // pool; then, in cluster order, one pick per part.
     out.clusters.resize(nc);
     std::vector<int> chosen_view(nc);
-    // The gates of an identified match m of view v (its winner's top surface
-    // `top`): a hidden piece other than own_pieces, cover and edge, and the
-    // clear rule if m overrules segmentation, else the crowding check if
-    // crowding_check is all.
-    auto judge = [&](ClusterMatch& m, int v, int cluster, const WinnerTop& top, double up,
-                     const std::vector<int>& own_pieces, bool overrules) {
+    // The gates of an identified match m of view v: its hidden piece, cover
+    // and edge, and the clear rule if m overrules segmentation, else the
+    // crowding and dark-contact checks if set to all. Sets covered,
+    // pose_uncertain and reason.
+    auto gate = [&](ClusterMatch& m, int v, bool overrules) {
         const int t = m.pick.template_index;
-        m.hidden_piece =
-            hiddenPiece(scene, top, up, unselected, unselected_box, own_pieces, params);
-        m.pick = makePick(cluster, t, templates[t], m.scores[t], views[v]);
-        m.pick.covered_cells = m.scores[t].cover.covered_cells;
-        m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
-        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
+        m.reason = "assigned";
+        m.pose_uncertain = false;
         std::string reason = coverReason(m.scores[t].cover, m.hidden_piece, params);
         if (reason.empty() && overrules)
             reason = clearReason(scene, views[v], prepared[t], m, params);
@@ -479,6 +474,22 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             m.pose_uncertain = true;
             m.reason = std::move(why);
         }
+    };
+    // An identified match's pick and disparity, its hidden piece other than
+    // own_pieces (from its winner's top surface `top`), its edge test, then
+    // the gates. own_pieces is kept for the own lower pieces below.
+    std::vector<std::vector<int>> judged_own(nc);
+    auto judge = [&](ClusterMatch& m, int v, int cluster, const WinnerTop& top, double up,
+                     const std::vector<int>& own_pieces, bool overrules) {
+        if (cluster >= 0) judged_own[cluster] = own_pieces;
+        const int t = m.pick.template_index;
+        m.hidden_piece =
+            hiddenPiece(scene, top, up, unselected, unselected_box, own_pieces, params);
+        m.pick = makePick(cluster, t, templates[t], m.scores[t], views[v]);
+        m.pick.covered_cells = m.scores[t].cover.covered_cells;
+        m.disparity = std::move(pairs[static_cast<std::size_t>(v) * nt + t].disparity);
+        m.at_edge = nearEdge(scene, cellsOf(v), params.edge_margin_cells);
+        gate(m, v, overrules);
     };
     // The winner's top surface per footprint cell, for the piece tests.
     auto topOf = [&](const ClusterMatch& w, int view) {
@@ -685,6 +696,47 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
             }
         }
     }
+    // A hidden piece under nothing but the match's own clusters (a knob on
+    // its side: segmentation split the head in two selected clusters, and the
+    // foot beside it lies under both) is the part's own lower piece, not one
+    // under another part: it joins the match, which then overrules
+    // segmentation's judgment of that piece and must be in the clear. Its
+    // gates run again on the view of all its pieces, so that none of them is
+    // taken for a surface over or beside the part.
+    auto ownLowerPiece = [&](int c, int h) {
+        if (static_cast<std::size_t>(h) >= unselected.over_selected.size()) return false;
+        const std::vector<int>& over = unselected.over_selected[h];
+        const std::vector<int>& own = out.clusters[c].joined_clusters;
+        return !over.empty() && unselected.over_unselected[h].empty() &&
+               std::all_of(over.begin(), over.end(), [&](int s) {
+                   return s == c || std::find(own.begin(), own.end(), s) != own.end();
+               });
+    };
+    const int aligned_views = static_cast<int>(views.size());
+    for (int c = 0; c < nc; ++c) {
+        ClusterMatch& m = out.clusters[c];
+        if (!m.assigned || m.hidden_piece < 0 || !ownLowerPiece(c, m.hidden_piece)) continue;
+        const int v = chosen_view[c];
+        const WinnerTop top = topOf(m, v);
+        const double up = views[v].projection.towardSensor();
+        while (m.hidden_piece >= 0 && ownLowerPiece(c, m.hidden_piece)) {
+            judged_own[c].push_back(m.hidden_piece);
+            m.joined_unselected.push_back(m.hidden_piece);
+            m.hidden_piece =
+                hiddenPiece(scene, top, up, unselected, unselected_box, judged_own[c], params);
+        }
+        std::vector<const CellIndices*> pieces = {&cellsOf(v)};
+        for (int s : m.joined_clusters) pieces.push_back(&clusters[s]);
+        for (int h : judged_own[c]) pieces.push_back(&unselected.cells[h]);
+        views.push_back(makeClusterView(scene, cellUnion(pieces), params));
+        chosen_view[c] = static_cast<int>(views.size()) - 1;
+        const int t = m.pick.template_index;
+        TemplateScore& w = m.scores[t];
+        w.cover = checkCover(scene, views.back(), prepared[t].points, w.T_world_part,
+                             params.cover_margin_mm, prepared[t].silhouette);
+        m.pick.covered_cells = w.cover.covered_cells;
+        gate(m, chosen_view[c], true);
+    }
     // A reviewed cluster that a selected match took as a fragment or found to
     // be a hidden piece of its part is that part's, not one of its own.
     std::vector<bool> taken(nr, false);
@@ -740,7 +792,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     std::stable_sort(out.picks.begin(), out.picks.end(), [&](const Pick& a, const Pick& b) {
         return by_height ? a.top_z_mm > b.top_z_mm : a.error_mm < b.error_mm;
     });
-    out.alignments = nt * (static_cast<int>(views.size()) -
+    out.alignments = nt * (aligned_views -
                            static_cast<int>(std::count_if(own_crowding.begin(), own_crowding.end(),
                                                           [](int n) { return n > 0; })));
     out.ok = true;

@@ -61,13 +61,17 @@ struct ClusterMatch {
     bool joined_fragments = false;
     // An unselected cluster (UnselectedClusters::cells index) the winning
     // template explains although it is no piece of this match: a piece of the
-    // part under another cluster, so the part is covered. -1 if none.
+    // part under another cluster, so the part is covered. -1 if none. One
+    // that lies under nothing but this match's own clusters (this one and
+    // joined_clusters: a knob's foot under its head, which segmentation
+    // split in two) is the part's own lower piece instead: it joins
+    // joined_unselected and the match passes the clear rule.
     int hidden_piece = -1;
     // Pieces of the part beyond fragments: other input clusters and
     // unselected clusters (UnselectedClusters::cells index) this match took
     // as pieces of its part (MatchingParams::join_neighbours, and the shared
     // fragments of a joined_fragments match); scores, pick and disparity are
-    // then those of the union.
+    // then those of the union (not of own lower pieces: hidden_piece).
     std::vector<int> joined_clusters, joined_unselected;
     bool joined_neighbours = false;
     // This input cluster is a piece of the part matched with input cluster
@@ -121,6 +125,11 @@ struct UnselectedClusters {
     // Per unselected cluster: the unselected clusters under it and under
     // nothing else, its own pieces when it is reviewed (no hidden piece).
     std::vector<std::vector<int>> unselected_fragments_of;
+    // Per unselected cluster: the clusters segmentation found over it, as
+    // indices into matchClusters' clusters and into cells. Empty vectors (not
+    // given): nothing is known over it, and no hidden piece becomes an own
+    // piece (ClusterMatch::hidden_piece).
+    std::vector<std::vector<int>> over_selected, over_unselected;
 };
 
 // All template x cluster pairs on params.threads workers (TBB). Each pair is

@@ -143,9 +143,23 @@ CycleOutcome runPickCycle(const RangeMap& map, const CellModels& models, const C
         for (int f : ks) h.push_back(unselected_index[static_cast<std::size_t>(f)]);
         return h;
     };
-    for (int k : unselected_cluster)
-        unselected.unselected_fragments_of.push_back(
-            asUnselected(clusters[static_cast<std::size_t>(k)].fragments));
+    std::vector<int> selected_index(clusters.size(), -1);  // cluster -> selected
+    for (std::size_t m = 0; m < out.selected.size(); ++m)
+        selected_index[static_cast<std::size_t>(out.selected[m])] = static_cast<int>(m);
+    for (int k : unselected_cluster) {
+        const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+        unselected.unselected_fragments_of.push_back(asUnselected(c.fragments));
+        std::vector<int> over_selected, over_unselected;
+        for (int o : c.occluded_by) {
+            const std::size_t u = static_cast<std::size_t>(o);
+            if (selected_index[u] >= 0)
+                over_selected.push_back(selected_index[u]);
+            else
+                over_unselected.push_back(unselected_index[u]);
+        }
+        unselected.over_selected.push_back(std::move(over_selected));
+        unselected.over_unselected.push_back(std::move(over_unselected));
+    }
     for (int k : out.selected) {
         const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
         unselected.fragments_of.push_back(asUnselected(c.fragments));

@@ -185,6 +185,48 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     EXPECT_TRUE(m.picks.empty());
 }
 
+// The bar split in two selected clusters (its last rows a strip too small to
+// identify, which the bar's winner takes as a piece), and the far piece of
+// the base under both: the part's own lower piece, joined and picked. Under
+// a cluster of another part too, or with nothing known over it, it is a
+// piece under another cluster: covered.
+TEST(Fragments, APieceUnderOnlyThePartsOwnClustersIsJoined) {
+    const PlateScene s = stepScene();
+    const CellIndices bar = s.cellsAt(20, 37, 41, 50, 12.0f);
+    const CellIndices strip = s.cellsAt(37, 40, 41, 50, 12.0f);
+    const CellIndices near_piece = s.cellsAt(20, 40, 24, 40, 3.0f);
+    const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
+    const std::vector<Template> templates = {stepTemplate()};
+    UnselectedClusters u = unselectedClusters({near_piece, far_piece}, {{0}, {}});
+    u.over_selected = {{0}, {0, 1}};
+    u.over_unselected = {{}, {}};
+    const MatchResult m = matchClusters(s.map, {bar, strip}, templates, smallSceneParams(), u);
+    ASSERT_TRUE(m.ok) << m.message;
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_EQ(m.clusters[0].joined_clusters, std::vector<int>{1});
+    EXPECT_EQ(m.clusters[0].joined_unselected, std::vector<int>{1});
+    EXPECT_EQ(m.clusters[0].hidden_piece, -1);
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_LT(translationError(m.picks[0], {10, 10, 0}), 0.2);
+
+    UnselectedClusters beside = u;
+    beside.over_selected[1] = {0, 1, 2};  // a third cluster, another part's
+    const MatchResult other = matchClusters(s.map, {bar, strip, s.cellsAt(50, 60, 50, 60, 0.0f)},
+                                            templates, smallSceneParams(), beside);
+    ASSERT_TRUE(other.clusters[0].assigned) << other.clusters[0].reason;
+    EXPECT_EQ(other.clusters[0].hidden_piece, 1);
+    EXPECT_TRUE(other.clusters[0].covered);
+    EXPECT_TRUE(other.picks.empty());
+
+    UnselectedClusters unknown = u;
+    unknown.over_selected.clear();
+    unknown.over_unselected.clear();
+    const MatchResult hidden =
+        matchClusters(s.map, {bar, strip}, templates, smallSceneParams(), unknown);
+    EXPECT_EQ(hidden.clusters[0].hidden_piece, 1);
+    EXPECT_TRUE(hidden.picks.empty());
+}
+
 // The same far piece, but segmentation says it lies under the bar too (and
 // under a neighbour beside it: a shared fragment). The union with both
 // pieces is explained whole: one part, nothing hidden, picked. A shared
