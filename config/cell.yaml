@@ -144,6 +144,8 @@ matching:
   crowding_check: all
   # which picks need no unseen cell in a shadow reaching a higher surface: all, or only the joined and reviewed ones (overruled) (all | overruled)
   dark_contact_check: overruled
+  # no pick under another identified part's aligned model (more than max_covered_cells cells) (true | false)
+  model_cover_check: true
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # match each cluster together with the clusters only it lies over, as one part if its template explains every piece, picked only in the clear (true | false)

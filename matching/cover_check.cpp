@@ -241,6 +241,16 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     return out;
 }
 
+int modelOverCells(const RangeMap& scene, const std::unordered_map<CellIndex, double>& part,
+                   const std::unordered_map<CellIndex, double>& other, double margin_mm) {
+    int over = 0;
+    for (const auto& [i, h] : part) {
+        const auto o = other.find(i);
+        if (o != other.end() && o->second > h + margin_mm && innerCell(scene, part, i)) ++over;
+    }
+    return over;
+}
+
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
                   const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {

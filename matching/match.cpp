@@ -207,6 +207,55 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
     return -1;
 }
 
+// An identified part's aligned model, its top per cell (modelOverCells).
+struct PosedModel {
+    int cluster = -1;  // MatchResult::clusters index; -1: a reviewed unselected cluster
+    std::string part;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    std::unordered_map<CellIndex, double> top;
+    CellBox box;
+};
+
+PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
+                      const PreparedTemplate& p, const std::string& part,
+                      const Eigen::Isometry3d& T_world_part, int cluster) {
+    PosedModel m;
+    m.cluster = cluster;
+    m.part = part;
+    m.centre = T_world_part * p.centroid;
+    m.top = templateTop(scene, projection, p.silhouette.empty() ? p.points : p.silhouette,
+                        T_world_part);
+    m.box = footprintBox(scene, m.top);
+    return m;
+}
+
+// Withholds every pick (a match neither covered nor otherwise withheld)
+// under another part's posed model by more than max_covered_cells cells
+// (MatchingParams::model_cover_check). A model of the same part within
+// kSamePartMm is the part itself (another piece of it, aligned alike).
+void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
+                         std::vector<ClusterMatch>& clusters, const MatchingParams& params) {
+    for (const PosedModel& mine : models) {
+        if (mine.cluster < 0) continue;
+        ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
+        if (!m.assigned || m.withheld()) continue;
+        for (const PosedModel& other : models) {
+            const bool same_part =
+                other.part == mine.part && (other.centre - mine.centre).norm() < kSamePartMm;
+            if (other.cluster == mine.cluster || same_part || !boxesOverlap(mine.box, other.box))
+                continue;
+            const int over = modelOverCells(scene, mine.top, other.top, params.cover_margin_mm);
+            if (over <= params.max_covered_cells) continue;
+            m.covered = true;
+            m.reason = "covered: the model of the " + other.part + " identified in " +
+                       (other.cluster >= 0 ? "cluster " + std::to_string(other.cluster)
+                                           : std::string("an unselected cluster")) +
+                       " lies over " + std::to_string(over) + " of its cells";
+            break;
+        }
+    }
+}
+
 // Why the winner's pose is not determined by the data, empty if it is:
 // another template of its part scanned on the same face (made from the
 // model, so the model frames are one, with the same model axis up: the
@@ -760,6 +809,38 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         m.pick.cluster = static_cast<int>(out.clusters.size());
         chosen_view.push_back(nc + nu + h);
         out.clusters.push_back(std::move(m));
+    }
+    if (params.model_cover_check) {
+        // Every identified part's aligned model: the matches, the reviews
+        // that were neither picked nor taken, and each candidate of a
+        // cluster too ambiguous to identify (it holds one of them).
+        struct Job {
+            const ClusterMatch* match;
+            int cluster, view, t;
+        };
+        std::vector<Job> jobs;
+        for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
+            const ClusterMatch& m = out.clusters[c];
+            if (m.assigned) {
+                jobs.push_back({&m, c, chosen_view[c], m.pick.template_index});
+            } else if (m.piece_of < 0 && c < nc) {
+                for (const TemplateScore& s : m.scores)
+                    if (s.candidate) jobs.push_back({&m, c, chosen_view[c], s.template_index});
+            }
+        }
+        for (int h = 0; h < nr; ++h)
+            if (!taken[h] && reviewed[h].assigned && reviewed[h].withheld())
+                jobs.push_back({&reviewed[h], -1, nc + nu + h, reviewed[h].pick.template_index});
+        std::vector<PosedModel> models(jobs.size());
+        arena.execute([&] {
+            tbb::parallel_for(0, static_cast<int>(jobs.size()), [&](int j) {
+                const Job& job = jobs[j];
+                models[j] = posedModel(scene, views[job.view].projection, prepared[job.t],
+                                       templates[job.t].part, job.match->scores[job.t].T_world_part,
+                                       job.cluster);
+            });
+        });
+        withholdUnderModels(scene, models, out.clusters, params);
     }
 
     for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {

@@ -65,9 +65,13 @@ struct MatchingParams {
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
     // sensor did not see. overruled: only the joined and reviewed matches.
-    // `eval --scenes 100 --seed 1`: overruled 432 picks, 4 false; all 342
+    // `eval --scenes 100 --seed 1`: overruled 431 picks, 3 false; all 342
     // picks, 1 false, and the same 98 scenes with a right first pick.
     std::string dark_contact_check = "overruled";
+    // Every pick also needs no other identified part's aligned model over
+    // its own (modelOverCells, more than max_covered_cells inner cells): an
+    // overhang at its outline or in a shadow, which the scan cannot show.
+    bool model_cover_check = true;
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -207,6 +211,9 @@ struct MatchingParams {
                  "which picks need no unseen cell in a shadow reaching a higher surface: all, "
                  "or only the joined and reviewed ones (overruled)",
                  {"all", "overruled"});
+        v.flag("model_cover_check", model_cover_check,
+               "no pick under another identified part's aligned model (more than "
+               "max_covered_cells cells)");
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");

@@ -122,9 +122,10 @@ struct RestorationParams {
     // included): the filter takes a steep face for sparse transition points
     // (its points lie farther apart in 3-D than on flat tops), and of a
     // steeply tilted part it can leave no cluster at all (a T at 38 deg, 31 k
-    // cells). Off: `eval --scenes 100 --seed 1` on: found 81.7 -> 82.8 %,
-    // picks 427 -> 430, but false picks 5 -> 6 (a leaning washer a box
-    // overhangs by 3 cells, the class of the other five).
+    // cells). Off: `eval --scenes 100 --seed 1` on: found 83.5 -> 84.5 %,
+    // picks 431 -> 433, the same 3 false picks, but selected clusters of
+    // covered parts 86 -> 88 and identification 86.0 -> 85.5 % (held out:
+    // covered selected 44 -> 51); docs/evaluation.md has the history.
     bool cluster_unclaimed = false;
 
     template <class V>

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "matching/cluster_view.h"
 #include "matching/match.h"
@@ -469,6 +470,56 @@ TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow)
     EXPECT_TRUE(all.clusters[0].covered);
     EXPECT_GT(all.clusters[0].dark_contact_cells, 0);
     EXPECT_TRUE(all.picks.empty());
+}
+
+// Inner cells of one model's top where another's is higher by the margin:
+// the 2 x 3 cells of overlap inside the square, not its outline row.
+TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheInnerSilhouette) {
+    const RangeMap map(20, 20);
+    std::unordered_map<CellIndex, double> part, other;
+    for (int r = 5; r < 15; ++r)
+        for (int c = 5; c < 15; ++c) part[map.index(r, c)] = 5.0;
+    for (int r = 12; r < 18; ++r)
+        for (int c = 10; c < 13; ++c) other[map.index(r, c)] = 9.0;
+    EXPECT_EQ(modelOverCells(map, part, other, 0.5), 6);  // rows 12-13 x cols 10-12
+    EXPECT_EQ(modelOverCells(map, other, part, 0.5), 0);  // the square lies lower
+    for (auto& [i, h] : other) h = 5.3;                   // within the margin: no cover
+    EXPECT_EQ(modelOverCells(map, part, other, 0.5), 0);
+}
+
+// A lid beside the square overhangs its last 3 columns, which lie in the
+// lid's shadow: the scan shows neither there, so neither the cover test nor
+// the crowding test sees the overhang. The lid's model (its silhouette, from
+// col 37) does: the square is not picked under model_cover_check.
+TEST(CoverCheck, AnotherPartsModelOverThePartWithholdsIt) {
+    SquareScene s;
+    for (int r = 20; r < 40; ++r)
+        for (int c = 37; c < 44; ++c) s.map.at(r, c) = Point3f{};  // the lid's shadow
+    s.lay(20, 40, 44, 50, 9.0f);                                   // the lid's seen top
+    CellIndices lid_cells;
+    for (int r = 20; r < 40; ++r)
+        for (int c = 44; c < 50; ++c) lid_cells.push_back(s.map.index(r, c));
+    Template lid = flatTemplate("lid", 2, 6);
+    for (Eigen::Vector3f& p : lid.points) p.z() = 9.0f;
+    for (int r = 0; r < 20; ++r)
+        for (int c = 0; c < 6; ++c) lid.map.at(r, c).z = 9.0f;
+    for (int r = 0; r < 20; ++r)
+        for (int c = -7; c < 6; ++c) lid.silhouette.emplace_back(c * kCell, r * kCell, 9.0f);
+    const std::vector<Template> templates = {flatTemplate("square", 1, 20), lid};
+    const CellIndices seen = visiblePart(s, 20, 40, 37, 40);
+    MatchingParams params = smallSceneParams();
+    params.model_cover_check = false;
+    const MatchResult off = matchClusters(s.map, {seen, lid_cells}, templates, params);
+    ASSERT_TRUE(off.clusters[0].assigned) << off.clusters[0].reason;
+    ASSERT_TRUE(off.clusters[1].assigned) << off.clusters[1].reason;
+    EXPECT_EQ(off.picks.size(), 2u) << off.clusters[0].reason;
+    params.model_cover_check = true;
+    const MatchResult on = matchClusters(s.map, {seen, lid_cells}, templates, params);
+    EXPECT_TRUE(on.clusters[0].covered);
+    EXPECT_NE(on.clusters[0].reason.find("model of the lid"), std::string::npos)
+        << on.clusters[0].reason;
+    ASSERT_EQ(on.picks.size(), 1u);
+    EXPECT_EQ(on.picks[0].part, "lid");
 }
 
 TEST(CoverCheck, AFlatPartWithAShadowedEdgeIsStillAligned) {
