@@ -241,12 +241,12 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     return out;
 }
 
-int modelOverCells(const RangeMap& scene, const std::unordered_map<CellIndex, double>& part,
+int modelOverCells(const std::unordered_map<CellIndex, double>& part,
                    const std::unordered_map<CellIndex, double>& other, double margin_mm) {
     int over = 0;
     for (const auto& [i, h] : part) {
         const auto o = other.find(i);
-        if (o != other.end() && o->second > h + margin_mm && innerCell(scene, part, i)) ++over;
+        if (o != other.end() && o->second > h + margin_mm) ++over;
     }
     return over;
 }

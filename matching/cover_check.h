@@ -66,13 +66,16 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,
                       const std::vector<Eigen::Vector3f>& silhouette = {});
 
-// Inner cells of one aligned silhouette (templateTop of Template::silhouette)
+// Cells of one aligned silhouette (templateTop of Template::silhouette)
 // where another's top lies more than margin_mm higher: another identified
 // part's model over this one, straight down, as the ground truth defines
 // cover. The scan cannot show such an overhang where it falls at the part's
 // outline (the cover test skips outline cells) or in a shadow; the other
-// part's model can. Both tops must come from one GridProjection.
-int modelOverCells(const RangeMap& scene, const std::unordered_map<CellIndex, double>& part,
+// part's model can. Outline cells count too: a neighbour's rim over the
+// part's is a sliver one or two cells wide (seed 52: 24 cells of the truth,
+// 1 of them inner), and two models that only touch did not meet in a cell
+// over 150 scenes. Both tops must come from one GridProjection.
+int modelOverCells(const std::unordered_map<CellIndex, double>& part,
                    const std::unordered_map<CellIndex, double>& other, double margin_mm);
 
 // Scene cells, not the part itself (as above), within clearance_cells (Chebyshev) of

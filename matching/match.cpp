@@ -233,8 +233,8 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
 // under another part's posed model by more than max_covered_cells cells
 // (MatchingParams::model_cover_check). A model of the same part within
 // kSamePartMm is the part itself (another piece of it, aligned alike).
-void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
-                         std::vector<ClusterMatch>& clusters, const MatchingParams& params) {
+void withholdUnderModels(const std::vector<PosedModel>& models, std::vector<ClusterMatch>& clusters,
+                         const MatchingParams& params) {
     for (const PosedModel& mine : models) {
         if (mine.cluster < 0) continue;
         ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
@@ -244,7 +244,7 @@ void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& m
                 other.part == mine.part && (other.centre - mine.centre).norm() < kSamePartMm;
             if (other.cluster == mine.cluster || same_part || !boxesOverlap(mine.box, other.box))
                 continue;
-            const int over = modelOverCells(scene, mine.top, other.top, params.cover_margin_mm);
+            const int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
             if (over <= params.max_covered_cells) continue;
             m.covered = true;
             m.reason = "covered: the model of the " + other.part + " identified in " +
@@ -753,10 +753,12 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     // gates run again on the view of all its pieces, so that none of them is
     // taken for a surface over or beside the part.
     auto ownLowerPiece = [&](int c, int h) {
-        if (static_cast<std::size_t>(h) >= unselected.over_selected.size()) return false;
-        const std::vector<int>& over = unselected.over_selected[h];
+        const std::size_t k = static_cast<std::size_t>(h);
+        if (k >= unselected.over_selected.size() || k >= unselected.over_unselected.size())
+            return false;
+        const std::vector<int>& over = unselected.over_selected[k];
         const std::vector<int>& own = out.clusters[c].joined_clusters;
-        return !over.empty() && unselected.over_unselected[h].empty() &&
+        return !over.empty() && unselected.over_unselected[k].empty() &&
                std::all_of(over.begin(), over.end(), [&](int s) {
                    return s == c || std::find(own.begin(), own.end(), s) != own.end();
                });
@@ -777,8 +779,10 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         std::vector<const CellIndices*> pieces = {&cellsOf(v)};
         for (int s : m.joined_clusters) pieces.push_back(&clusters[s]);
         for (int h : judged_own[c]) pieces.push_back(&unselected.cells[h]);
-        views.push_back(makeClusterView(scene, cellUnion(pieces), params));
+        const CellIndices whole = cellUnion(pieces);
+        views.push_back(makeClusterView(scene, whole, params));
         chosen_view[c] = static_cast<int>(views.size()) - 1;
+        m.at_edge = nearEdge(scene, whole, params.edge_margin_cells);
         const int t = m.pick.template_index;
         TemplateScore& w = m.scores[t];
         w.cover = checkCover(scene, views.back(), prepared[t].points, w.T_world_part,
@@ -813,7 +817,8 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
     if (params.model_cover_check) {
         // Every identified part's aligned model: the matches, the reviews
         // that were neither picked nor taken, and each candidate of a
-        // cluster too ambiguous to identify (it holds one of them).
+        // cluster left unidentified with candidates (ambiguous, or EF too
+        // high: it may hold any of them).
         struct Job {
             const ClusterMatch* match;
             int cluster, view, t;
@@ -840,7 +845,7 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                                        job.cluster);
             });
         });
-        withholdUnderModels(scene, models, out.clusters, params);
+        withholdUnderModels(models, out.clusters, params);
     }
 
     for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {

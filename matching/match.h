@@ -142,8 +142,10 @@ struct UnselectedClusters {
 // replaces c when its winner explains c and every fragment on its own
 // (explainedPercent >= fragment_explained_percent), else c is matched alone.
 // Whichever wins, if its template also explains another unselected cluster,
-// that is a piece of the part lying under something else: covered, no pick.
-// A joined part is picked only in the clear (matching_params.h).
+// that is a piece of the part lying under something else: covered, no pick
+// (unless it lies under nothing but the match's own clusters: then it is
+// the part's own lower piece, joined). A joined part is picked only in the
+// clear (matching_params.h).
 //
 // With params.join_neighbours, a cluster that stays unidentified is then
 // matched together with each unidentified cluster it touches, selected or
@@ -159,6 +161,10 @@ struct UnselectedClusters {
 // darkContactCells none) is appended to
 // the result as a cluster of its own, unless a selected cluster's match took
 // it as a fragment or as a hidden piece.
+//
+// With params.model_cover_check, last, no pick lies under another identified
+// part's aligned model (modelOverCells; the candidates of an ambiguous
+// cluster count as identified parts).
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
                           const std::vector<Template>& templates, const MatchingParams& params,
                           const UnselectedClusters& unselected = {});

@@ -65,12 +65,14 @@ struct MatchingParams {
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
     // sensor did not see. overruled: only the joined and reviewed matches.
-    // `eval --scenes 100 --seed 1`: overruled 431 picks, 3 false; all 342
+    // `eval --scenes 100 --seed 1`: overruled 430 picks, 2 false; all 342
     // picks, 1 false, and the same 98 scenes with a right first pick.
     std::string dark_contact_check = "overruled";
     // Every pick also needs no other identified part's aligned model over
-    // its own (modelOverCells, more than max_covered_cells inner cells): an
+    // its own (modelOverCells, more than max_covered_cells cells): an
     // overhang at its outline or in a shadow, which the scan cannot show.
+    // `eval --scenes 100 --seed 1`: off 432 picks, 4 false; on 430, 2 false
+    // (no right pick lost); seeds 2001-2050 unchanged (223, 1 false).
     bool model_cover_check = true;
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.

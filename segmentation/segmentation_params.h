@@ -123,7 +123,7 @@ struct RestorationParams {
     // (its points lie farther apart in 3-D than on flat tops), and of a
     // steeply tilted part it can leave no cluster at all (a T at 38 deg, 31 k
     // cells). Off: `eval --scenes 100 --seed 1` on: found 83.5 -> 84.5 %,
-    // picks 431 -> 433, the same 3 false picks, but selected clusters of
+    // picks 430 -> 432, false picks 2 -> 2, but selected clusters of
     // covered parts 86 -> 88 and identification 86.0 -> 85.5 % (held out:
     // covered selected 44 -> 51); docs/evaluation.md has the history.
     bool cluster_unclaimed = false;

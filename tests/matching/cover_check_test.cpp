@@ -472,19 +472,19 @@ TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow)
     EXPECT_TRUE(all.picks.empty());
 }
 
-// Inner cells of one model's top where another's is higher by the margin:
-// the 2 x 3 cells of overlap inside the square, not its outline row.
-TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheInnerSilhouette) {
+// Cells of one model's top where another's is higher by the margin: the
+// 3 x 3 cells of overlap, the square's outline row among them.
+TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheSilhouette) {
     const RangeMap map(20, 20);
     std::unordered_map<CellIndex, double> part, other;
     for (int r = 5; r < 15; ++r)
         for (int c = 5; c < 15; ++c) part[map.index(r, c)] = 5.0;
     for (int r = 12; r < 18; ++r)
         for (int c = 10; c < 13; ++c) other[map.index(r, c)] = 9.0;
-    EXPECT_EQ(modelOverCells(map, part, other, 0.5), 6);  // rows 12-13 x cols 10-12
-    EXPECT_EQ(modelOverCells(map, other, part, 0.5), 0);  // the square lies lower
-    for (auto& [i, h] : other) h = 5.3;                   // within the margin: no cover
-    EXPECT_EQ(modelOverCells(map, part, other, 0.5), 0);
+    EXPECT_EQ(modelOverCells(part, other, 0.5), 9);  // rows 12-14 x cols 10-12
+    EXPECT_EQ(modelOverCells(other, part, 0.5), 0);  // the square lies lower
+    for (auto& [i, h] : other) h = 5.3;              // within the margin: no cover
+    EXPECT_EQ(modelOverCells(part, other, 0.5), 0);
 }
 
 // A lid beside the square overhangs its last 3 columns, which lie in the
