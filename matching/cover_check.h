@@ -73,8 +73,8 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 // outline (the cover test skips outline cells) or in a shadow; the other
 // part's model can. Outline cells count too: a neighbour's rim over the
 // part's is a sliver one or two cells wide (seed 52: 24 cells of the truth,
-// 1 of them inner), and two models that only touch did not meet in a cell
-// over 150 scenes. Both tops must come from one GridProjection.
+// 1 of them inner), and counting them lost no right pick over the 150
+// evaluation scenes. Both tops must come from one GridProjection.
 int modelOverCells(const std::unordered_map<CellIndex, double>& part,
                    const std::unordered_map<CellIndex, double>& other, double margin_mm);
 
