@@ -74,7 +74,9 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 // part's model can. Outline cells count too: a neighbour's rim over the
 // part's is a sliver one or two cells wide (seed 52: 24 cells of the truth,
 // 1 of them inner), and counting them lost no right pick over the 150
-// evaluation scenes. Both tops must come from one GridProjection.
+// evaluation scenes. The tops are compared cell by cell, so their
+// projections must agree (matchClusters projects each model with its own
+// view's fit of the scanner's grid).
 int modelOverCells(const std::unordered_map<CellIndex, double>& part,
                    const std::unordered_map<CellIndex, double>& other, double margin_mm);
 

@@ -207,6 +207,12 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
     return -1;
 }
 
+// The points the gates take for the part's whole top: its model silhouette
+// if the template has one, else its scanned points.
+const std::vector<Eigen::Vector3f>& outlineOf(const PreparedTemplate& p) {
+    return p.silhouette.empty() ? p.points : p.silhouette;
+}
+
 // An identified part's aligned model, its top per cell (modelOverCells).
 struct PosedModel {
     int cluster = -1;  // MatchResult::clusters index; -1: a reviewed unselected cluster
@@ -223,8 +229,7 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
     m.cluster = cluster;
     m.part = part;
     m.centre = T_world_part * p.centroid;
-    m.top = templateTop(scene, projection, p.silhouette.empty() ? p.points : p.silhouette,
-                        T_world_part);
+    m.top = templateTop(scene, projection, outlineOf(p), T_world_part);
     m.box = footprintBox(scene, m.top);
     return m;
 }
@@ -312,7 +317,7 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
 std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                           ClusterMatch& m, const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
-    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
+    const std::vector<Eigen::Vector3f>& outline = outlineOf(p);
     m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
                                      params.cover_margin_mm);
     if (m.crowding_cells == 0) return "";
@@ -327,7 +332,7 @@ std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
                               const PreparedTemplate& p, ClusterMatch& m,
                               const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
-    const std::vector<Eigen::Vector3f>& outline = p.silhouette.empty() ? p.points : p.silhouette;
+    const std::vector<Eigen::Vector3f>& outline = outlineOf(p);
     m.dark_contact_cells =
         darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
                          params.cover_margin_mm);
