@@ -120,6 +120,8 @@ matching:
   min_overlap_percent: 70
   # scene surfaces this close to the aligned template count as the cluster's (0 = off) ([0, 10] mm)
   join_tolerance_mm: 0.29999999999999999
+  # a template cell this far below most of its neighbours is a hidden point, filled from them (0 = off) ([0, 100] mm)
+  hidden_step_mm: 1
   # EF above this never gives a pick ([0, 100] mm)
   max_error_mm: 1
   # candidates within this EF of the lowest are a tie, broken by the higher OF (0 = the paper's rule) ([0, 10] mm)

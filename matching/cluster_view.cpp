@@ -122,6 +122,7 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     ClusterView v;
     v.scene = &scene;
     v.join_tolerance_mm = params.join_tolerance_mm;
+    v.hidden_step_mm = params.hidden_step_mm;
     const CellBox box = boundingBox(scene, cells);
     if (cells.size() < 16 || box.empty()) return v;
     v.projection = fitProjection(scene, cells);

@@ -54,6 +54,10 @@ struct ClusterView {
     // (disparity.h); null or 0 = the cluster alone.
     const RangeMap* scene = nullptr;
     double join_tolerance_mm = 0.0;
+    // A template cell farther from the sensor than most of its 8 neighbours
+    // by more than this holds a point the template's own surface hides
+    // (disparity.h); 0 = off.
+    double hidden_step_mm = 0.0;
 
     bool valid(int i) const { return !std::isnan(points[i].z()); }
     // Window index of the cell (row, col) in scene coordinates, -1 outside the window.

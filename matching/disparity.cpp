@@ -14,10 +14,99 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr long kMaxCells = 1L << 24;  // a pose this far off has no usable DM anyway
 
+// An empty template cell with at least this many of its 8 neighbours filled
+// is a sampling hole, filled with their mean. A template grid turned against
+// the scene's (and scene rows closer than the template's, where the scan
+// speeds up) leaves a lattice of holes with 4 filled neighbours each: at 5,
+// a T part on its side kept 11 % of its footprint empty (OF 89 instead of
+// 99). Outside a straight or diagonal edge a cell has 3 at most.
+constexpr int kMinFillNeighbours = 4;
+// Rounds of hidden-point removal after the first (hideUnderNeighbours): a
+// patch of hidden points loses a ring a round.
+constexpr int kHiddenPasses = 3;
+
 struct Projected {
     int row, col;
     float z;
 };
+
+// Empties the cells of raster z (rows x cols) that lie farther from the
+// sensor than most of their filled 8 neighbours (at least
+// kMinFillNeighbours of them) by more than step_mm: a point of a wall or of
+// a lower face that the template's own top hides, in a cell where that top's
+// sample is missing. Beside a true step a cell has at most 3 neighbours on
+// the upper side. Hidden points can lie side by side (a patch of a lower
+// face): once some are emptied, their neighbours are looked at again, for
+// kHiddenPasses rounds.
+void hideUnderNeighbours(std::vector<float>& z, int rows, int cols, float toward, float step_mm,
+                         std::vector<std::size_t>& emptied) {
+    // First round: most neighbours higher; later rounds, beside emptied
+    // cells: at least half (a patch's inner cells keep as many of its own
+    // points around them as of the top).
+    auto isHidden = [&](std::size_t i, bool beside_hidden) {
+        const float lowest_over = toward * z[i] + step_mm;
+        int filled = -1, over = 0;  // -1: the cell itself is counted below, never over
+        for (int dr = -1; dr <= 1; ++dr) {
+            const float* row = &z[i + static_cast<std::ptrdiff_t>(dr) * cols - 1];
+            for (int dc = 0; dc < 3; ++dc) {
+                if (std::isnan(row[dc])) continue;
+                ++filled;
+                over += toward * row[dc] > lowest_over;
+            }
+        }
+        return filled >= kMinFillNeighbours && 2 * over + (beside_hidden ? 1 : 0) > filled;
+    };
+    auto inner = [&](int r, int c) { return r > 0 && c > 0 && r + 1 < rows && c + 1 < cols; };
+    thread_local std::vector<std::size_t> hidden, next;
+    hidden.clear();
+    emptied.clear();
+    for (int r = 1; r + 1 < rows; ++r) {
+        for (int c = 1; c + 1 < cols; ++c) {
+            const std::size_t i = static_cast<std::size_t>(r) * cols + c;
+            if (!std::isnan(z[i]) && isHidden(i, false)) hidden.push_back(i);
+        }
+    }
+    for (int pass = 0; pass < kHiddenPasses && !hidden.empty(); ++pass) {
+        for (std::size_t i : hidden) z[i] = kNaN;
+        emptied.insert(emptied.end(), hidden.begin(), hidden.end());
+        next.clear();
+        for (std::size_t i : hidden) {
+            const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+            for (int dr = -1; dr <= 1; ++dr) {
+                for (int dc = -1; dc <= 1; ++dc) {
+                    if (!inner(r + dr, c + dc)) continue;
+                    const std::size_t n = static_cast<std::size_t>(r + dr) * cols + c + dc;
+                    if (!std::isnan(z[n]) && isHidden(n, true)) next.push_back(n);
+                }
+            }
+        }
+        std::swap(hidden, next);
+    }
+    for (std::size_t i : hidden) z[i] = kNaN;
+    emptied.insert(emptied.end(), hidden.begin(), hidden.end());
+}
+
+// Fills the emptied cells that the hole filling left empty (a patch's inner
+// cells have few filled neighbours before its rim is filled) from the filled
+// raster, the patch's rim first, one ring a round.
+void refillEmptied(std::vector<float>& filled, int cols, const std::vector<std::size_t>& emptied) {
+    for (int round = 0; round < kHiddenPasses; ++round) {
+        bool any = false;
+        for (std::size_t i : emptied) {
+            if (!std::isnan(filled[i])) continue;
+            int k = 0;
+            float sum = 0.0f;
+            for (int dr = -1; dr <= 1; ++dr) {
+                const float* row = &filled[i + static_cast<std::ptrdiff_t>(dr) * cols - 1];
+                for (int dc = 0; dc < 3; ++dc) {
+                    if (!std::isnan(row[dc])) sum += row[dc], ++k;
+                }
+            }
+            if (k >= kMinFillNeighbours) filled[i] = sum / k, any = true;
+        }
+        if (!any) break;
+    }
+}
 
 }  // namespace
 
@@ -75,6 +164,12 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         float& z = tz[(p.row - dm.row0) * cols + (p.col - dm.col0)];
         if (std::isnan(z) || toward * (p.z - z) > 0.0f) z = p.z;
     }
+    thread_local std::vector<std::size_t> emptied;
+    emptied.clear();
+    if (cluster.hidden_step_mm > 0.0) {
+        hideUnderNeighbours(tz, rows, cols, toward, static_cast<float>(cluster.hidden_step_mm),
+                            emptied);
+    }
     filled = tz;
     for (int r = 1; r + 1 < rows; ++r) {
         for (int c = 1; c + 1 < cols; ++c) {
@@ -87,9 +182,10 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
                     if (!std::isnan(row[dc])) sum += row[dc], ++k;
                 }
             }
-            if (k >= 5) filled[r * cols + c] = sum / k;
+            if (k >= kMinFillNeighbours) filled[r * cols + c] = sum / k;
         }
     }
+    refillEmptied(filled, cols, emptied);
 
     const RangeMap* scene = cluster.scene;
     const float join_mm = static_cast<float>(cluster.join_tolerance_mm);

@@ -41,9 +41,11 @@ struct DisparityMap {
 
 // template_points in the template frame; T_world_part maps them into the scene.
 // A template cell is the template point nearest the sensor among those
-// projecting into it; an empty cell with >= 5 of its 8 neighbours filled takes
-// their mean (the rotated template grid leaves isolated holes that are
-// sampling, not missing surface).
+// projecting into it; a cell farther from the sensor than most of its 8
+// neighbours by more than ClusterView::hidden_step_mm holds a point the
+// template's own top hides and is emptied; an empty cell with >= 4 of its 8
+// neighbours filled takes their mean (the rotated template grid leaves
+// holes that are sampling, not missing surface).
 DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_points,
                               const Eigen::Isometry3d& T_world_part, const ClusterView& cluster);
 

@@ -11,6 +11,15 @@ struct MatchingParams {
     // count as the cluster's in the disparity map (disparity.h), mm; 0 = off.
     double join_tolerance_mm = 0.3;
     double max_error_mm = 1.0;  // EF above this: not assigned, whatever the OF, mm
+    // Rasterised onto the scene's grid, a template's top surface leaves cells
+    // without a sample of its own (the two grids do not align); where a point
+    // of a wall or of a face under that top falls into such a cell, the cell
+    // would report that lower point. A template cell farther from the sensor
+    // than most of its 8 neighbours by more than this is such a hidden point:
+    // it is filled from its neighbours like an empty cell (disparity.h), mm;
+    // 0 = off. A T part on its side: 0.4 % of its cells, up to 30 mm low,
+    // made its EF 0.99 mm at a pose 0.03 mm right (0.035 mm without them).
+    double hidden_step_mm = 1.0;
     // Candidates whose EF is within this of the lowest are a tie (EF at the
     // range noise floor), broken by the higher OF, mm; 0 = the paper's rule.
     double ef_tie_mm = 0.02;
@@ -65,8 +74,8 @@ struct MatchingParams {
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
     // sensor did not see. overruled: only the joined and reviewed matches.
-    // `eval --scenes 100 --seed 1`: overruled 430 picks, 2 false; all 342
-    // picks, 1 false, and the same 98 scenes with a right first pick.
+    // `eval --scenes 100 --seed 1`: overruled 432 picks, 1 false; all 343
+    // picks, none false, and the same 98 scenes with a right first pick.
     std::string dark_contact_check = "overruled";
     // Every pick also needs no other identified part's aligned model over
     // its own (modelOverCells, more than max_covered_cells cells): an
@@ -175,6 +184,10 @@ struct MatchingParams {
                  "scene surfaces this close to the aligned template count as the cluster's "
                  "(0 = off)",
                  0.0, 10.0, "mm");
+        v.number("hidden_step_mm", hidden_step_mm,
+                 "a template cell this far below most of its neighbours is a hidden point, "
+                 "filled from them (0 = off)",
+                 0.0, 100.0, "mm");
         v.number("max_error_mm", max_error_mm, "EF above this never gives a pick", 0.0, 100.0,
                  "mm");
         v.number("ef_tie_mm", ef_tie_mm,

@@ -45,9 +45,11 @@ std::vector<std::string> splitList(const std::string& list) {
     return out;
 }
 
-// -v: every part split over several clusters, and every pickable part that is
-// not found (each piece's cells, whether selected, its mean height, box,
-// occluders, and what joined or reviewed it), so segmentation's misses can be
+// -v: every part split over several clusters, every pickable part that is
+// not found, and every covered part with a selected cluster (each piece's
+// cells, whether selected, its mean height, box, occluders, and what joined
+// or reviewed it; the parts over a covered one and by how many cells), and
+// every review that identified its cluster, so segmentation's misses can be
 // looked at.
 void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
                    const SceneScore& score) {
@@ -55,6 +57,18 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
     std::vector<int> unselected_index(clusters.size(), -1);
     for (std::size_t h = 0; h < cycle.unselected.size(); ++h)
         unselected_index[static_cast<std::size_t>(cycle.unselected[h])] = static_cast<int>(h);
+    // Every review that identified its cluster, against the truth.
+    for (std::size_t h = 0; h < cycle.unselected.size(); ++h) {
+        const std::vector<std::string>& outcomes = cycle.matching.review_outcomes;
+        if (h >= outcomes.size() || outcomes[h].find("(OF ") == std::string::npos) continue;
+        const int k = cycle.unselected[h];
+        const int part = majorityPart(truth, clusters[static_cast<std::size_t>(k)].cells);
+        spdlog::debug(
+            "  review of cluster {}: truth {}{}: {}", k,
+            part >= 0 ? truth.parts[static_cast<std::size_t>(part)].name : "no part",
+            part >= 0 && !truth.parts[static_cast<std::size_t>(part)].pickable ? " (covered)" : "",
+            outcomes[h]);
+    }
     std::vector<std::vector<int>> pieces(truth.parts.size());
     for (std::size_t k = 0; k < clusters.size(); ++k) {
         const int part = majorityPart(truth, clusters[k].cells);
@@ -62,7 +76,12 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
     }
     for (std::size_t p = 0; p < pieces.size(); ++p) {
         const bool missed = truth.parts[p].pickable && !score.found[p];
-        if (!missed && pieces[p].size() < 2) continue;
+        bool covered_selected = false;  // a covered part with a selected cluster
+        for (int k : pieces[p]) {
+            const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
+            covered_selected |= !truth.parts[p].pickable && c.selected && c.joined_into < 0;
+        }
+        if (!missed && !covered_selected && pieces[p].size() < 2) continue;
         std::string list;
         for (int k : pieces[p]) {
             const SegmentedCluster& c = clusters[static_cast<std::size_t>(k)];
@@ -92,9 +111,13 @@ void logSplitParts(const CycleOutcome& cycle, const sim::GroundTruth& truth,
                                     clusters[k].selected ? " sel" : "");
             }
         }
-        spdlog::debug("  part {} {} ({} visible{}{}) pieces:{}", p, truth.parts[p].name,
-                      truth.parts[p].visible_cells, truth.parts[p].pickable ? "" : ", covered",
-                      missed ? ", missed" : "", list);
+        const sim::PartTruth& t = truth.parts[p];
+        std::string covered = t.pickable ? "" : ", covered by";
+        for (std::size_t o = 0; o < t.occluded_by.size(); ++o)
+            covered += fmt::format(" {} ({} cells)", t.occluded_by[o],
+                                   o < t.occluded_by_cells.size() ? t.occluded_by_cells[o] : 0);
+        spdlog::debug("  part {} {} ({} visible{}{}) pieces:{}", p, t.name, t.visible_cells,
+                      covered, missed ? ", missed" : "", list);
     }
 }
 
@@ -146,7 +169,7 @@ void logSceneDetail(const CycleOutcome& cycle, const sim::GroundTruth& truth,
         }
         spdlog::debug("  cluster {} ({} cells, truth {}): {}, best OF {:.1f}", m, sc.cells.size(),
                       about, cm.reason, best_of);
-        if (cm.assigned && part >= 0) logCandidatePoses(cm, truth.parts[part], models);
+        if (part >= 0) logCandidatePoses(cm, truth.parts[part], models);
     }
     const std::vector<JudgedPick> judged = judgePicks(cycle, truth, EvaluationParams{});
     for (std::size_t i = 0; i < judged.size(); ++i) {

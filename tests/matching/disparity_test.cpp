@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
@@ -92,6 +93,73 @@ TEST(DisparityTest, IsolatedTemplateHolesAreSamplingNotMissingSurface) {
     const DisparityMap dm = computeDisparity(t, Eigen::Isometry3d::Identity(), f.view);
     EXPECT_EQ(dm.n_inf, 0);
     EXPECT_DOUBLE_EQ(dm.overlap_percent, 100.0);
+}
+
+// A template grid turned against the scene's leaves a lattice of holes with
+// 4 filled neighbours each (here a checkerboard): sampling too, filled.
+TEST(DisparityTest, ALatticeOfHolesWithFourNeighboursIsFilled) {
+    Fixture f(5, 5, 10, 1.0f);
+    std::vector<Eigen::Vector3f> t;
+    int border_holes = 0;  // the raster's outer ring is never filled
+    for (const Eigen::Vector3f& p : block(5, 5, 10, 1.0f)) {
+        const int r = static_cast<int>(p.y()), c = static_cast<int>(p.x());
+        if ((r + c) % 2 == 0) {
+            border_holes += r == 5 || r == 14 || c == 5 || c == 14;
+            continue;
+        }
+        t.push_back(p);
+    }
+    const DisparityMap dm = computeDisparity(t, Eigen::Isometry3d::Identity(), f.view);
+    EXPECT_EQ(dm.n_inf, border_holes);
+    EXPECT_EQ(dm.n_valid, 100 - border_holes);
+    EXPECT_NEAR(dm.error_mm, 0.0, 1e-6);
+}
+
+// Rasterised onto the scene's grid, a template's top can lack its sample in
+// cells where points of a lower face under it fall: those points are hidden
+// under the top (MatchingParams::hidden_step_mm), and their cells are filled
+// from the neighbours, not compared at the lower face's height.
+TEST(DisparityTest, PointsHiddenUnderTheTemplatesTopAreNotCompared) {
+    Fixture f(5, 5, 10, 10.0f);
+    std::vector<Eigen::Vector3f> t;
+    for (const Eigen::Vector3f& p : block(5, 5, 10, 10.0f)) {
+        const int r = static_cast<int>(p.y()), c = static_cast<int>(p.x());
+        // One hidden point at (7, 7), a patch of 2 x 3 at rows 10-11, cols 9-11
+        // (its middle column has as many of the patch around it as of the top).
+        const bool hidden = (r == 7 && c == 7) || (r >= 10 && r <= 11 && c >= 9 && c <= 11);
+        t.emplace_back(p.x(), p.y(), hidden ? 2.0f : 10.0f);
+    }
+    const DisparityMap dm = computeDisparity(t, Eigen::Isometry3d::Identity(), f.view);
+    EXPECT_EQ(dm.n_valid, 100);
+    EXPECT_NEAR(dm.error_mm, 0.0, 1e-6);
+    // Off, those 7 cells compare the lower face with the top: dz = -8.
+    ClusterView off = f.view;
+    off.hidden_step_mm = 0.0;
+    const DisparityMap raw = computeDisparity(t, Eigen::Isometry3d::Identity(), off);
+    EXPECT_NEAR(raw.error_mm, std::sqrt(7 * 64.0 / 100.0), 1e-5);
+}
+
+// The lower side of a true step keeps its heights: a cell beside the wall
+// has at most 3 neighbours on the upper side.
+TEST(DisparityTest, TheLowerSideOfAStepIsNoHiddenPoint) {
+    RangeMap map(30, 30);
+    map.grid = {0.0, 1.0, 0.0, 1.0};
+    CellIndices cells;
+    std::vector<Eigen::Vector3f> t;
+    for (int r = 5; r < 15; ++r) {
+        for (int c = 5; c < 15; ++c) {
+            const float z = c < 10 ? 10.0f : 2.0f;
+            map.at(r, c) = {float(c), float(r), z};
+            cells.push_back(map.index(r, c));
+            t.emplace_back(float(c), float(r), z);
+        }
+    }
+    MatchingParams p;
+    p.crop_margin_mm = 0.0;
+    const ClusterView view = makeClusterView(map, cells, p);
+    const DisparityMap dm = computeDisparity(t, Eigen::Isometry3d::Identity(), view);
+    EXPECT_EQ(dm.n_valid, 100);
+    EXPECT_NEAR(dm.error_mm, 0.0, 1e-6);
 }
 
 TEST(DisparityTest, WritesAColourPngWithScale) {
