@@ -126,7 +126,7 @@ matching:
   max_error_mm: 1
   # candidates within this EF of the lowest are a tie, broken by the higher OF (0 = the paper's rule) ([0, 10] mm)
   ef_tie_mm: 0.02
-  # another part's candidate within this OF of the winner leaves the cluster unassigned (0 = off) ([0, 100] %)
+  # another part's candidate within this OF of the winner leaves the cluster unassigned; one above the winner's by more is the winner (0 = off) ([0, 100] %)
   ambiguity_margin_percent: 5
   # templates of the winner's part fitting as well must agree on the model origin within this, or no pick (0 = off) ([0, 100] mm)
   pose_consensus_mm: 0.5

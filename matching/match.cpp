@@ -69,29 +69,55 @@ std::string fixed1(double x) {
     return text;
 }
 
-// Selection rule of method.md §4 for one cluster, and two rules beyond it: a
-// template whose aligned footprint the sensor saw through (cover_check.h) is
-// no candidate, whatever its OF and EF; a winner another part's candidate
-// nearly equals in OF is ambiguous (ambiguity_margin_percent).
+// Selection rule of method.md §4 for one cluster, and three rules beyond it:
+// a template whose aligned footprint the sensor saw through (cover_check.h)
+// is no candidate, whatever its OF and EF; another part's candidate that
+// explains clearly more (OF above the winner's by ambiguity_margin_percent)
+// makes that part the winner; a winner another part's candidate nearly
+// equals in OF is ambiguous.
 void rank(ClusterMatch& m, const std::vector<Template>& templates, const MatchingParams& params) {
-    int best = -1;
     for (TemplateScore& s : m.scores) {
         s.candidate = s.usable && !s.contradicted &&
                       s.overlap_percent >= overlapThreshold(templates[s.template_index], params);
-        if (s.candidate && (best < 0 || s.error_mm < m.scores[best].error_mm)) {
-            best = s.template_index;
-        }
     }
-    // EF at the noise floor does not tell templates apart: any flat patch
-    // matches a flat top with the noise's RMS. Among the candidates whose EF
-    // is within ef_tie_mm of the lowest, the one that explains most of the
-    // union footprint (highest OF) wins.
-    if (best >= 0 && params.ef_tie_mm > 0.0) {
-        const double ef_best = m.scores[best].error_mm;
+    // The lowest EF among the candidates `eligible` takes. EF at the noise
+    // floor does not tell templates apart: any flat patch matches a flat top
+    // with the noise's RMS. Among the candidates whose EF is within ef_tie_mm
+    // of the lowest, the one that explains most of the union footprint
+    // (highest OF) wins.
+    auto lowestError = [&](auto&& eligible) {
+        int b = -1;
         for (const TemplateScore& s : m.scores) {
-            if (s.candidate && s.error_mm <= ef_best + params.ef_tie_mm &&
-                s.overlap_percent > m.scores[best].overlap_percent)
-                best = s.template_index;
+            if (s.candidate && eligible(s) && (b < 0 || s.error_mm < m.scores[b].error_mm))
+                b = s.template_index;
+        }
+        if (b >= 0 && params.ef_tie_mm > 0.0) {
+            const double ef_best = m.scores[b].error_mm;
+            for (const TemplateScore& s : m.scores) {
+                if (s.candidate && eligible(s) && s.error_mm <= ef_best + params.ef_tie_mm &&
+                    s.overlap_percent > m.scores[b].overlap_percent)
+                    b = s.template_index;
+            }
+        }
+        return b;
+    };
+    int best = lowestError([](const TemplateScore&) { return true; });
+    // A candidate of another part that explains clearly more (by the
+    // ambiguity margin) is that part: the lower EF of a smaller template is a
+    // fit to the cluster's simplest face (an L bracket's face on the side of
+    // a T part, OF 82-88 against the T's 99, EF 0.04 against the T's 0.07-0.24
+    // from the few cells at its walls). Of that part, the lowest EF.
+    if (best >= 0 && params.ambiguity_margin_percent > 0.0) {
+        const TemplateScore* most = &m.scores[best];
+        for (const TemplateScore& s : m.scores) {
+            if (s.candidate && s.overlap_percent > most->overlap_percent) most = &s;
+        }
+        const std::string& part = templates[most->template_index].part;
+        if (part != templates[best].part &&
+            most->overlap_percent >
+                m.scores[best].overlap_percent + params.ambiguity_margin_percent) {
+            best = lowestError(
+                [&](const TemplateScore& s) { return templates[s.template_index].part == part; });
         }
     }
     if (best < 0) {

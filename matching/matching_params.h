@@ -31,6 +31,9 @@ struct MatchingParams {
     // with templates at four yaws per face: wrong parts won at OF 1.4 below
     // to 13 above the other part's; right parts led every other part's
     // candidate by 5.3 or more (docs/evaluation.md).
+    // And a candidate of another part whose OF exceeds the winner's by more
+    // than this is that part (its lowest EF): a T part on its side, OF 99,
+    // lost on EF to an L bracket's face fitting it at OF 82-88.
     double ambiguity_margin_percent = 5.0;
     // A winner made from a model is picked only if every other template of
     // its part and face (its scans at other yaws) that fits as well
@@ -196,7 +199,7 @@ struct MatchingParams {
                  0.0, 10.0, "mm");
         v.number("ambiguity_margin_percent", ambiguity_margin_percent,
                  "another part's candidate within this OF of the winner leaves the cluster "
-                 "unassigned (0 = off)",
+                 "unassigned; one above the winner's by more is the winner (0 = off)",
                  0.0, 100.0, "%");
         v.number("pose_consensus_mm", pose_consensus_mm,
                  "templates of the winner's part fitting as well must agree on the model origin "

@@ -283,6 +283,31 @@ TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
     EXPECT_TRUE(matchClusters(s.map, {s.part}, alike, params).clusters[0].assigned);
 }
 
+// A smaller template of another part can fit a face of the cluster more
+// tightly (lower EF) than the part's own template fits the whole: the part
+// whose candidate explains clearly more of the union (OF by more than
+// ambiguity_margin_percent) is the winner, not the lowest EF, and not
+// "ambiguous" either.
+TEST(CoverCheck, APartThatExplainsClearlyMoreWinsOverATighterSmallerFit) {
+    const SquareScene s;
+    Template square = flatTemplate("square", 1, 20);
+    for (int r = 0; r < 20; ++r) {  // a ripple of +-0.05 mm: EF 0.05 at the right pose
+        for (int c = 0; c < 20; ++c) square.map.at(r, c).z += (r + c) % 2 ? 0.05f : -0.05f;
+    }
+    const std::vector<Template> templates = {square, flatTemplate("tile", 2, 15)};
+    MatchingParams params = smallSceneParams();
+    const MatchResult m = matchClusters(s.map, {s.part}, templates, params);
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    const TemplateScore& own = m.clusters[0].scores[0];
+    const TemplateScore& tile = m.clusters[0].scores[1];
+    ASSERT_TRUE(own.candidate && tile.candidate);
+    EXPECT_GT(own.error_mm, tile.error_mm + params.ef_tie_mm);
+    EXPECT_GT(own.overlap_percent, tile.overlap_percent + params.ambiguity_margin_percent);
+    EXPECT_EQ(m.clusters[0].pick.part, "square");
+    params.ambiguity_margin_percent = 0.0;  // off: the lowest EF alone
+    EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "tile");
+}
+
 // Two templates of one part made from its model that fit alike yet place the
 // model 2 mm apart: the data do not fix the pose, so no pick
 // (pose_consensus_mm). Placing it alike, they agree and the part is picked.
