@@ -77,8 +77,8 @@ struct MatchingParams {
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
     // sensor did not see. overruled: only the joined and reviewed matches.
-    // `eval --scenes 100 --seed 1`: overruled 432 picks, 1 false; all 343
-    // picks, none false, and the same 98 scenes with a right first pick.
+    // `eval --scenes 100 --seed 1`: overruled 435 picks, 1 false; all 346
+    // picks, none false, and the same 99 scenes with a right first pick.
     std::string dark_contact_check = "overruled";
     // Every pick also needs no other identified part's aligned model over
     // its own (modelOverCells, more than max_covered_cells cells): an
