@@ -43,7 +43,8 @@ struct DisparityMap {
 // A template cell is the template point nearest the sensor among those
 // projecting into it; a cell farther from the sensor than most of its 8
 // neighbours by more than ClusterView::hidden_step_mm holds a point the
-// template's own top hides and is emptied; an empty cell with >= 4 of its 8
+// template's own top hides and is emptied (then, beside emptied cells, one
+// farther than half of them, for a few rounds); an empty cell with >= 4 of its 8
 // neighbours filled takes their mean (the rotated template grid leaves
 // holes that are sampling, not missing surface).
 DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_points,

@@ -18,7 +18,7 @@ struct MatchingParams {
     // than most of its 8 neighbours by more than this is such a hidden point:
     // it is filled from its neighbours like an empty cell (disparity.h), mm;
     // 0 = off. A T part on its side: 0.4 % of its cells, up to 30 mm low,
-    // made its EF 0.99 mm at a pose 0.03 mm right (0.035 mm without them).
+    // made its EF 0.99 mm at a pose 0.03 mm right (0.04 mm without them).
     double hidden_step_mm = 1.0;
     // Candidates whose EF is within this of the lowest are a tie (EF at the
     // range noise floor), broken by the higher OF, mm; 0 = the paper's rule.
