@@ -30,6 +30,21 @@ struct Projected {
     float z;
 };
 
+// Filled cells of the 3 x 3 block of raster z (cols wide) around the empty
+// cell i, which is not on the raster's border; mean = their mean height.
+int filledAround(const std::vector<float>& z, std::size_t i, int cols, float& mean) {
+    int k = 0;
+    float sum = 0.0f;
+    for (int dr = -1; dr <= 1; ++dr) {
+        const float* row = &z[i + static_cast<std::ptrdiff_t>(dr) * cols - 1];
+        for (int dc = 0; dc < 3; ++dc) {
+            if (!std::isnan(row[dc])) sum += row[dc], ++k;
+        }
+    }
+    if (k > 0) mean = sum / k;
+    return k;
+}
+
 // Empties the cells of raster z (rows x cols) that lie farther from the
 // sensor than most of their filled 8 neighbours (at least
 // kMinFillNeighbours of them) by more than step_mm: a point of a wall or of
@@ -93,16 +108,11 @@ void refillEmptied(std::vector<float>& filled, int cols, const std::vector<std::
     for (int round = 0; round < kHiddenPasses; ++round) {
         bool any = false;
         for (std::size_t i : emptied) {
-            if (!std::isnan(filled[i])) continue;
-            int k = 0;
-            float sum = 0.0f;
-            for (int dr = -1; dr <= 1; ++dr) {
-                const float* row = &filled[i + static_cast<std::ptrdiff_t>(dr) * cols - 1];
-                for (int dc = 0; dc < 3; ++dc) {
-                    if (!std::isnan(row[dc])) sum += row[dc], ++k;
-                }
-            }
-            if (k >= kMinFillNeighbours) filled[i] = sum / k, any = true;
+            float mean = 0.0f;
+            if (!std::isnan(filled[i]) || filledAround(filled, i, cols, mean) < kMinFillNeighbours)
+                continue;
+            filled[i] = mean;
+            any = true;
         }
         if (!any) break;
     }
@@ -173,16 +183,10 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
     filled = tz;
     for (int r = 1; r + 1 < rows; ++r) {
         for (int c = 1; c + 1 < cols; ++c) {
-            if (!std::isnan(tz[r * cols + c])) continue;
-            int k = 0;
-            float sum = 0.0f;
-            for (int dr = -1; dr <= 1; ++dr) {
-                const float* row = &tz[(r + dr) * cols + c - 1];
-                for (int dc = 0; dc < 3; ++dc) {
-                    if (!std::isnan(row[dc])) sum += row[dc], ++k;
-                }
-            }
-            if (k >= kMinFillNeighbours) filled[r * cols + c] = sum / k;
+            const std::size_t i = static_cast<std::size_t>(r) * cols + c;
+            if (!std::isnan(tz[i])) continue;
+            float mean = 0.0f;
+            if (filledAround(tz, i, cols, mean) >= kMinFillNeighbours) filled[i] = mean;
         }
     }
     refillEmptied(filled, cols, emptied);
