@@ -62,6 +62,16 @@ double overlapThreshold(const Template& t, const MatchingParams& params) {
 // Rest poses whose model "up" directions are closer than this are one face.
 constexpr double kSameFaceRad = 5.0 * M_PI / 180.0;
 
+// The sensor's "up" in a template's model frame: the face it was scanned on.
+Eigen::Vector3d upInModel(const Template& t) {
+    return t.T_template_model.linear().transpose() * Eigen::Vector3d::UnitZ();
+}
+
+// Two templates of one part scanned on one face (at other yaws, say).
+bool sameFace(const Template& a, const Template& b) {
+    return a.part == b.part && upInModel(a).dot(upInModel(b)) >= std::cos(kSameFaceRad);
+}
+
 // One decimal, for reasons.
 std::string fixed1(double x) {
     char text[32];
@@ -102,22 +112,25 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
         return b;
     };
     int best = lowestError([](const TemplateScore&) { return true; });
-    // A candidate of another part that explains clearly more (by the
-    // ambiguity margin) is that part: the lower EF of a smaller template is a
-    // fit to the cluster's simplest face (an L bracket's face on the side of
-    // a T part, OF 82-88 against the T's 99, EF 0.04 against the T's 0.07-0.24
-    // from the few cells at its walls). Of that part, the lowest EF.
+    // A candidate of another part, or of another face of the part, that
+    // explains clearly more (by the ambiguity margin) is that part on that
+    // face: the lower EF of a smaller template is a fit to the cluster's
+    // simplest face (an L bracket's face on the side of a T part, OF 82-88
+    // against the T's 99, EF 0.04 against the T's 0.07-0.24 from the few cells
+    // at its walls; an L bracket lying flat on the base of one standing on an
+    // arm, OF 87 against 94, 21 mm off). Of that face, the lowest EF.
     if (best >= 0 && params.ambiguity_margin_percent > 0.0) {
         const TemplateScore* most = &m.scores[best];
         for (const TemplateScore& s : m.scores) {
             if (s.candidate && s.overlap_percent > most->overlap_percent) most = &s;
         }
-        const std::string& part = templates[most->template_index].part;
-        if (part != templates[best].part &&
+        const Template& face = templates[most->template_index];
+        if (!sameFace(face, templates[best]) &&
             most->overlap_percent >
                 m.scores[best].overlap_percent + params.ambiguity_margin_percent) {
-            best = lowestError(
-                [&](const TemplateScore& s) { return templates[s.template_index].part == part; });
+            best = lowestError([&](const TemplateScore& s) {
+                return sameFace(templates[s.template_index], face);
+            });
         }
     }
     if (best < 0) {
@@ -302,16 +315,11 @@ std::string poseUncertainReason(const ClusterMatch& m, const std::vector<Templat
     const int w = m.pick.template_index;
     const Template& tw = templates[w];
     if (params.pose_consensus_mm <= 0.0 || tw.silhouette.empty()) return "";
-    auto upInModel = [](const Template& t) {
-        return Eigen::Vector3d(t.T_template_model.linear().transpose() * Eigen::Vector3d::UnitZ());
-    };
-    const Eigen::Vector3d up = upInModel(tw);
     const TemplateScore& sw = m.scores[w];
     const Eigen::Vector3d origin = sw.T_world_part * tw.T_template_model.translation();
     for (const TemplateScore& s : m.scores) {
         const Template& t = templates[s.template_index];
-        if (!s.candidate || s.template_index == w || t.part != tw.part || t.silhouette.empty() ||
-            upInModel(t).dot(up) < std::cos(kSameFaceRad) ||
+        if (!s.candidate || s.template_index == w || t.silhouette.empty() || !sameFace(t, tw) ||
             s.error_mm > sw.error_mm + params.ef_tie_mm)
             continue;
         const double apart = (s.T_world_part * t.T_template_model.translation() - origin).norm();
@@ -653,12 +661,16 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         // unidentified selected cluster with the unidentified clusters it
         // touches (pieceUnions). Piece ids: k < nc the selected cluster k,
         // nc + h the unselected cluster h. Unidentified: a selected cluster
-        // without a winner, an unselected one that no match holds (as a
-        // fragment or hidden piece) and no review identified.
+        // without a winner, or whose winner is covered (by the piece beside
+        // it, it may be: an L bracket's base alone fits the bracket lying
+        // flat, 21 mm off, and its standing arm's top covers that), an
+        // unselected one that no match holds (as a fragment or hidden piece)
+        // and no review identified. A union replaces a match only if its
+        // winner explains every piece.
         std::vector<uint8_t> open(static_cast<std::size_t>(nc) + unselected.cells.size(), 1);
         for (int c = 0; c < nc; ++c) {
             const ClusterMatch& m = out.clusters[c];
-            open[c] = !m.assigned && views[c].ok;
+            open[c] = (!m.assigned || m.covered) && views[c].ok;
             if (m.hidden_piece >= 0) open[nc + m.hidden_piece] = 0;
             if (m.joined_fragments)
                 for (int f : fragments_of[c]) open[nc + f] = 0;

@@ -308,6 +308,27 @@ TEST(CoverCheck, APartThatExplainsClearlyMoreWinsOverATighterSmallerFit) {
     EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "tile");
 }
 
+// The same rule between two faces of one part (templates scanned with
+// another model axis up): the face that explains clearly more wins over a
+// tighter fit of a smaller face; two scans of one face are not compared.
+TEST(CoverCheck, AFaceThatExplainsClearlyMoreWinsOverATighterSmallerFace) {
+    const SquareScene s;
+    Template top = flatTemplate("block", 1, 20);
+    for (int r = 0; r < 20; ++r) {  // the ripple of the test above
+        for (int c = 0; c < 20; ++c) top.map.at(r, c).z += (r + c) % 2 ? 0.05f : -0.05f;
+    }
+    Template side = flatTemplate("block", 2, 15);
+    side.T_template_model = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
+                            Eigen::Isometry3d::Identity();  // scanned with the model's y up
+    MatchingParams params = smallSceneParams();
+    const MatchResult m = matchClusters(s.map, {s.part}, {top, side}, params);
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_EQ(m.clusters[0].pick.template_index, 0);
+    side.T_template_model = Eigen::Isometry3d::Identity();  // one face: the lowest EF
+    EXPECT_EQ(matchClusters(s.map, {s.part}, {top, side}, params).clusters[0].pick.template_index,
+              1);
+}
+
 // Two templates of one part made from its model that fit alike yet place the
 // model 2 mm apart: the data do not fix the pose, so no pick
 // (pose_consensus_mm). Placing it alike, they agree and the part is picked.

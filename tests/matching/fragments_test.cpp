@@ -321,6 +321,51 @@ TEST(Neighbours, ThePiecesOfOnePartSideBySideAreMatchedAsOne) {
     EXPECT_LT(translationError(under.clusters[0].pick, {10.0, 10.0, 0.0}), 0.05);
 }
 
+// A narrow step block (12 rows: its long axis fixes the yaw) split at its
+// shadow into base and bar side by side, and a slab (another part) 8 columns
+// longer than the base: centred on the base alone it fits as tightly as the
+// step's template, explains more of it (the step's bar is missing there)
+// and reaches 4 columns over an unseen strip left of the base and 4 towards
+// the bar, which covers it. A match covered by an unidentified neighbour may
+// be a piece of a larger part: the two are tried as one, and the step
+// explains both.
+TEST(Neighbours, AMatchCoveredByAnUnidentifiedNeighbourIsTriedWithIt) {
+    constexpr int kRows = 12;
+    auto narrow = [](const char* part, int id, int cols, auto height) {
+        Template t;
+        t.part = part;
+        t.id = id;
+        t.map = RangeMap(kRows, cols);
+        t.map.grid = {0.0, kCell, 0.0, kCell};
+        for (int r = 0; r < kRows; ++r) {
+            for (int c = 0; c < cols; ++c)
+                t.map.at(r, c) = {float(c * kCell), float(r * kCell), height(c)};
+        }
+        return t;
+    };
+    const Template step = narrow("step", 1, 30, [](int c) { return stepHeight(c); });
+    const Template slab = narrow("slab", 2, 28, [](int) { return 3.0f; });
+    PlateScene s;
+    for (int r = 0; r < kRows; ++r) {
+        for (int c = 0; c < 30; ++c) s.set(20 + r, 20 + c, stepHeight(c));
+        for (int c = 14; c < 20; ++c) s.set(20 + r, c, kNaN);  // unseen left of the base
+    }
+    const CellIndices base = s.cellsAt(20, 20 + kRows, 20, 40, 3.0f);
+    const CellIndices bar = s.cellsAt(20, 20 + kRows, 41, 50, 12.0f);
+    const MatchResult alone = matchClusters(s.map, {base, bar}, {slab}, smallSceneParams());
+    ASSERT_TRUE(alone.clusters[0].assigned) << alone.clusters[0].reason;
+    EXPECT_TRUE(alone.clusters[0].covered) << alone.clusters[0].reason;
+    EXPECT_FALSE(alone.clusters[1].assigned) << alone.clusters[1].reason;
+
+    const MatchResult m = matchClusters(s.map, {base, bar}, {step, slab}, smallSceneParams());
+    ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
+    EXPECT_EQ(m.clusters[0].pick.part, "step");
+    EXPECT_TRUE(m.clusters[0].joined_neighbours);
+    EXPECT_EQ(m.clusters[1].piece_of, 0) << m.clusters[1].reason;
+    ASSERT_EQ(m.picks.size(), 1u) << m.clusters[0].reason;
+    EXPECT_LT(translationError(m.picks[0], {10.0, 10.0, 0.0}), 0.05);
+}
+
 // Two halves of a square side by side, the left one flat, the right one
 // studded (a checkerboard of cells 1 mm higher): the flat square template
 // fits both (EF under max_error_mm) but explains only the left one: two
