@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <unordered_map>
 
 namespace pickcell {
 namespace {
@@ -21,8 +22,7 @@ bool onSurface(const RangeMap& scene, int row, int col) {
 
 // True if the cell and its 4-neighbours are all in the footprint (so never
 // on the map's border).
-bool innerCell(const RangeMap& scene, const std::unordered_map<CellIndex, double>& cells,
-               CellIndex i) {
+bool innerCell(const RangeMap& scene, const FootprintTop& cells, CellIndex i) {
     const int row = scene.rowOf(i), col = scene.colOf(i), cols = scene.cols();
     if (row == 0 || col == 0 || row + 1 == scene.rows() || col + 1 == cols) return false;
     return cells.count(i - 1) && cells.count(i + 1) && cells.count(i - cols) &&
@@ -34,8 +34,7 @@ bool innerCell(const RangeMap& scene, const std::unordered_map<CellIndex, double
 struct CellRect {
     int r0, r1, c0, c1;
 };
-CellRect extent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& cells,
-                int margin, bool clip) {
+CellRect extent(const RangeMap& scene, const FootprintTop& cells, int margin, bool clip) {
     CellRect b{scene.rows(), -1, scene.cols(), -1};
     for (const auto& [i, h] : cells) {
         b.r0 = std::min(b.r0, scene.rowOf(i)), b.r1 = std::max(b.r1, scene.rowOf(i));
@@ -52,8 +51,8 @@ CellRect extent(const RangeMap& scene, const std::unordered_map<CellIndex, doubl
 // True if the aligned template explains the scene cell i: at the cell or one
 // of its 4-neighbours (footprint sampling leaves holes, a steep flank's top
 // falls in the next cell) its top lies within margin_mm of the scene's z.
-bool explainedAt(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top, double up,
-                 CellIndex i, double margin_mm) {
+bool explainedAt(const RangeMap& scene, const FootprintTop& top, double up, CellIndex i,
+                 double margin_mm) {
     const Point3f& s = scene[i];
     if (!s.valid()) return false;
     const int row = scene.rowOf(i), col = scene.colOf(i), cols = scene.cols();
@@ -83,8 +82,8 @@ struct ExtremeGrid {
 };
 
 template <class Pick>
-ExtremeGrid extremeWithin(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                          int k, double none, Pick pick) {
+ExtremeGrid extremeWithin(const RangeMap& scene, const FootprintTop& top, int k, double none,
+                          Pick pick) {
     ExtremeGrid g;
     g.box = extent(scene, top, k, true);
     g.cols = g.box.c1 - g.box.c0 + 1;
@@ -118,8 +117,7 @@ constexpr int kOwnReach = 2;
 // (extremeWithin), so a lookup costs one read however many cells ask.
 class TopNearby {
   public:
-    TopNearby(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top)
-        : scene_(scene) {
+    TopNearby(const RangeMap& scene, const FootprintTop& top) : scene_(scene) {
         if (top.empty()) return;
         highest_ = extremeWithin(scene, top, kOwnReach, kNone,
                                  [](double a, double b) { return std::max(a, b); });
@@ -161,28 +159,53 @@ bool partItself(const RangeMap& scene, const ClusterView& cluster, const TopNear
 
 }  // namespace
 
-std::unordered_map<CellIndex, double> templateTop(
-    const RangeMap& scene, const GridProjection& proj,
-    const std::vector<Eigen::Vector3f>& template_points, const Eigen::Isometry3d& T_world_part) {
+FootprintTop::FootprintTop(int scene_cols, const std::vector<Entry>& heights)
+    : scene_cols_(std::max(1, scene_cols)) {
+    if (heights.empty()) return;
+    int r1 = std::numeric_limits<int>::min(), c1 = r1;
+    r0_ = c0_ = std::numeric_limits<int>::max();
+    for (const auto& [i, h] : heights) {
+        const int r = i / scene_cols_, c = i % scene_cols_;
+        r0_ = std::min(r0_, r), r1 = std::max(r1, r);
+        c0_ = std::min(c0_, c), c1 = std::max(c1, c);
+    }
+    rows_ = r1 - r0_ + 1, cols_ = c1 - c0_ + 1;
+    slot_.assign(static_cast<std::size_t>(rows_) * cols_, -1);
+    entries_.reserve(heights.size());
+    for (const auto& [i, h] : heights) {
+        int& k = slot_[static_cast<std::size_t>(i / scene_cols_ - r0_) * cols_ +
+                       (i % scene_cols_ - c0_)];
+        if (k < 0) {
+            k = static_cast<int>(entries_.size());
+            entries_.emplace_back(i, h);
+        } else if (h > entries_[k].second) {
+            entries_[k].second = h;
+        }
+    }
+}
+
+FootprintTop templateTop(const RangeMap& scene, const GridProjection& proj,
+                         const std::vector<Eigen::Vector3f>& template_points,
+                         const Eigen::Isometry3d& T_world_part) {
     const double up = proj.towardSensor();
-    std::unordered_map<CellIndex, double> top;
+    thread_local std::vector<FootprintTop::Entry> heights;
+    heights.clear();
     for (const Eigen::Vector3f& q : template_points) {
         const Eigen::Vector3d p = T_world_part * q.cast<double>();
         const Eigen::Vector2d uv = proj.project(p);
-        if (!uv.allFinite()) continue;
-        const long col = std::lround(uv.x()), row = std::lround(uv.y());
+        if (!uv.allFinite() || std::abs(uv.x()) > 1e7 || std::abs(uv.y()) > 1e7) continue;
+        // floor(x + 0.5): std::lround is a library call (as in icp.cpp).
+        const long col = static_cast<long>(std::floor(uv.x() + 0.5)),
+                   row = static_cast<long>(std::floor(uv.y() + 0.5));
         if (row < 0 || col < 0 || row >= scene.rows() || col >= scene.cols()) continue;
-        const CellIndex i = scene.index(static_cast<int>(row), static_cast<int>(col));
-        const double h = up * p.z();
-        auto [it, inserted] = top.emplace(i, h);
-        if (!inserted && h > it->second) it->second = h;
+        heights.emplace_back(scene.index(static_cast<int>(row), static_cast<int>(col)), up * p.z());
     }
-    return top;
+    return FootprintTop(scene.cols(), heights);
 }
 
-double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                        double up, const CellIndices& cells, double margin_mm,
-                        const std::unordered_map<CellIndex, double>* silhouette_top) {
+double explainedPercent(const RangeMap& scene, const FootprintTop& top, double up,
+                        const CellIndices& cells, double margin_mm,
+                        const FootprintTop* silhouette_top) {
     if (cells.empty()) return 0.0;
     std::size_t explained = 0;
     for (CellIndex i : cells)
@@ -198,10 +221,9 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& silhouette) {
     CoverCheck out;
     const double up = cluster.projection.towardSensor();
-    const std::unordered_map<CellIndex, double> top =
-        templateTop(scene, cluster.projection, template_points, T_world_part);
-    const std::unordered_map<CellIndex, double> outline =
-        silhouette.empty() ? std::unordered_map<CellIndex, double>{}
+    const FootprintTop top = templateTop(scene, cluster.projection, template_points, T_world_part);
+    const FootprintTop outline =
+        silhouette.empty() ? FootprintTop{}
                            : templateTop(scene, cluster.projection, silhouette, T_world_part);
     std::optional<TopNearby> outline_nearby, top_nearby;
     // Something else's surface above the part's top at a cell: cover.
@@ -241,8 +263,7 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     return out;
 }
 
-int modelOverCells(const std::unordered_map<CellIndex, double>& part,
-                   const std::unordered_map<CellIndex, double>& other, double margin_mm) {
+int modelOverCells(const FootprintTop& part, const FootprintTop& other, double margin_mm) {
     int over = 0;
     for (const auto& [i, h] : part) {
         const auto o = other.find(i);
@@ -255,7 +276,7 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
                   const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
-    const std::unordered_map<CellIndex, double> outline =
+    const FootprintTop outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     const TopNearby nearby(scene, outline);
@@ -281,7 +302,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const std::vector<Eigen::Vector3f>& outline_points,
                      const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
-    const std::unordered_map<CellIndex, double> outline =
+    const FootprintTop outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     const TopNearby nearby(scene, outline);
     const int cols = scene.cols();

@@ -17,7 +17,7 @@
 // matching/match.cpp turns the counts into decisions.
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "core/range_map.h"
@@ -38,12 +38,44 @@ struct CoverCheck {
     }
 };
 
+// One height per footprint cell (scene index), dense over the footprint's
+// extent, so that a lookup is an array read: a hash map, a node per cell, was
+// a tenth of matching's time in the paper workload. Iterates over
+// (cell, height) in the order the cells were first met.
+class FootprintTop {
+  public:
+    using Entry = std::pair<CellIndex, double>;
+    using const_iterator = std::vector<Entry>::const_iterator;
+
+    FootprintTop() = default;
+    // The highest height of each cell in `heights`, cells of a map `scene_cols` wide.
+    FootprintTop(int scene_cols, const std::vector<Entry>& heights);
+
+    const_iterator begin() const { return entries_.begin(); }
+    const_iterator end() const { return entries_.end(); }
+    std::size_t size() const { return entries_.size(); }
+    bool empty() const { return entries_.empty(); }
+    const_iterator find(CellIndex i) const {
+        if (i < 0) return end();
+        const int r = i / scene_cols_ - r0_, c = i % scene_cols_ - c0_;
+        if (r < 0 || c < 0 || r >= rows_ || c >= cols_) return end();
+        const int k = slot_[static_cast<std::size_t>(r) * cols_ + c];
+        return k < 0 ? end() : entries_.begin() + k;
+    }
+    std::size_t count(CellIndex i) const { return find(i) != end() ? 1 : 0; }
+
+  private:
+    int scene_cols_ = 1, r0_ = 0, c0_ = 0, rows_ = 0, cols_ = 0;
+    std::vector<int> slot_;  // per cell of the extent, its entry; -1 if none
+    std::vector<Entry> entries_;
+};
+
 // Per footprint cell (scene index) of the aligned template, its surface nearest
 // the sensor, as up * z (GridProjection::towardSensor): what a vertical ray
 // would meet first if the part were alone.
-std::unordered_map<CellIndex, double> templateTop(
-    const RangeMap& scene, const GridProjection& projection,
-    const std::vector<Eigen::Vector3f>& template_points, const Eigen::Isometry3d& T_world_part);
+FootprintTop templateTop(const RangeMap& scene, const GridProjection& projection,
+                         const std::vector<Eigen::Vector3f>& template_points,
+                         const Eigen::Isometry3d& T_world_part);
 
 // Share (%) of `cells` that the aligned template explains: the cell, or one of
 // its 4-neighbours (footprint sampling leaves holes), is in the footprint with
@@ -51,9 +83,9 @@ std::unordered_map<CellIndex, double> templateTop(
 // silhouette's top (templateTop of Template::silhouette, when given: the
 // part's whole top surface, which the scan shows only where its own shadow
 // and viewing angle let it; the scene shows the part from another yaw).
-double explainedPercent(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top,
-                        double up, const CellIndices& cells, double margin_mm,
-                        const std::unordered_map<CellIndex, double>* silhouette_top = nullptr);
+double explainedPercent(const RangeMap& scene, const FootprintTop& top, double up,
+                        const CellIndices& cells, double margin_mm,
+                        const FootprintTop* silhouette_top = nullptr);
 
 // template_points in the template frame; T_world_part places them in the scene.
 // With the part's silhouette (Template::silhouette, same frame), cover is
@@ -77,8 +109,7 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 // evaluation scenes. The tops are compared cell by cell, so their
 // projections must agree (matchClusters projects each model with its own
 // view's fit of the scanner's grid).
-int modelOverCells(const std::unordered_map<CellIndex, double>& part,
-                   const std::unordered_map<CellIndex, double>& other, double margin_mm);
+int modelOverCells(const FootprintTop& part, const FootprintTop& other, double margin_mm);
 
 // Scene cells, not the part itself (as above), within clearance_cells (Chebyshev) of
 // the aligned outline (silhouette if known, else the scanned points) whose

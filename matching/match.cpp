@@ -201,7 +201,7 @@ ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Ali
 // The aligned winner's top surfaces per footprint cell (templateTop): of
 // its scanned points, and of its silhouette (empty if the template has none).
 struct WinnerTop {
-    std::unordered_map<CellIndex, double> scanned, silhouette;
+    FootprintTop scanned, silhouette;
 };
 
 WinnerTop winnerTop(const RangeMap& scene, const GridProjection& projection,
@@ -222,7 +222,7 @@ bool explains(const RangeMap& scene, const WinnerTop& top, double up, const Cell
 }
 
 // Bounding box of a footprint, for a cheap test before explainedPercent.
-CellBox footprintBox(const RangeMap& scene, const std::unordered_map<CellIndex, double>& top) {
+CellBox footprintBox(const RangeMap& scene, const FootprintTop& top) {
     CellIndices cells;
     cells.reserve(top.size());
     for (const auto& [i, h] : top) cells.push_back(i);
@@ -257,7 +257,7 @@ struct PosedModel {
     int cluster = -1;  // MatchResult::clusters index; -1: a reviewed unselected cluster
     std::string part;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    std::unordered_map<CellIndex, double> top;
+    FootprintTop top;
     CellBox box;
 };
 

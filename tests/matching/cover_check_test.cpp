@@ -522,15 +522,37 @@ TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow)
 // 3 x 3 cells of overlap, the square's outline row among them.
 TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheSilhouette) {
     const RangeMap map(20, 20);
-    std::unordered_map<CellIndex, double> part, other;
-    for (int r = 5; r < 15; ++r)
-        for (int c = 5; c < 15; ++c) part[map.index(r, c)] = 5.0;
-    for (int r = 12; r < 18; ++r)
-        for (int c = 10; c < 13; ++c) other[map.index(r, c)] = 9.0;
-    EXPECT_EQ(modelOverCells(part, other, 0.5), 9);  // rows 12-14 x cols 10-12
-    EXPECT_EQ(modelOverCells(other, part, 0.5), 0);  // the square lies lower
-    for (auto& [i, h] : other) h = 5.3;              // within the margin: no cover
-    EXPECT_EQ(modelOverCells(part, other, 0.5), 0);
+    auto top = [&](int r0, int r1, int c0, int c1, double h) {
+        std::vector<FootprintTop::Entry> cells;
+        for (int r = r0; r < r1; ++r)
+            for (int c = c0; c < c1; ++c) cells.emplace_back(map.index(r, c), h);
+        return FootprintTop(map.cols(), cells);
+    };
+    const FootprintTop part = top(5, 15, 5, 15, 5.0);
+    const FootprintTop other = top(12, 18, 10, 13, 9.0);
+    EXPECT_EQ(modelOverCells(part, other, 0.5), 9);                     // rows 12-14 x cols 10-12
+    EXPECT_EQ(modelOverCells(other, part, 0.5), 0);                     // the square lies lower
+    EXPECT_EQ(modelOverCells(part, top(12, 18, 10, 13, 5.3), 0.5), 0);  // within the margin
+}
+
+// A footprint's cells keep their highest height; cells outside it, before
+// it or below index 0 are not found; iteration meets each cell once, in the
+// order first met.
+TEST(CoverCheck, AFootprintTopKeepsEachCellsHighestHeight) {
+    const RangeMap map(10, 10);
+    const FootprintTop top(map.cols(), {{map.index(4, 6), 2.0},
+                                        {map.index(2, 3), 1.0},
+                                        {map.index(4, 6), 3.0},
+                                        {map.index(4, 6), 2.5}});
+    ASSERT_EQ(top.size(), 2u);
+    EXPECT_EQ(top.begin()->first, map.index(4, 6));
+    EXPECT_EQ(top.find(map.index(4, 6))->second, 3.0);
+    EXPECT_EQ(top.find(map.index(2, 3))->second, 1.0);
+    EXPECT_EQ(top.count(map.index(2, 6)), 0u);  // in the extent, not in the footprint
+    EXPECT_EQ(top.count(map.index(9, 9)), 0u);
+    EXPECT_EQ(top.count(-1), 0u);
+    EXPECT_TRUE(FootprintTop().empty());
+    EXPECT_EQ(FootprintTop().count(0), 0u);
 }
 
 // A lid beside the square overhangs its last 3 columns, which lie in the
