@@ -806,19 +806,39 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
                    return s == c || std::find(own.begin(), own.end(), s) != own.end();
                });
     };
+    // A hidden piece under other clusters too is still the part's (its
+    // winner explains it) unless another match holds it as well: it joins
+    // the match, so that the part is one cluster, and the match stays
+    // covered by it (the piece may lie under another part).
+    std::vector<int> holders(unselected.cells.size(), 0);  // matches holding each piece
+    for (int c = 0; c < nc; ++c) {
+        const ClusterMatch& m = out.clusters[c];
+        if (m.hidden_piece >= 0) ++holders[m.hidden_piece];
+        if (m.joined_fragments)
+            for (int f : fragments_of[c]) ++holders[f];
+        for (int h : m.joined_unselected) ++holders[h];
+    }
     const int aligned_views = static_cast<int>(views.size());
     for (int c = 0; c < nc; ++c) {
         ClusterMatch& m = out.clusters[c];
-        if (!m.assigned || m.hidden_piece < 0 || !ownLowerPiece(c, m.hidden_piece)) continue;
+        const int first_hidden = m.hidden_piece;
+        auto joinable = [&](int h) {
+            return ownLowerPiece(c, h) || holders[h] == (h == first_hidden ? 1 : 0);
+        };
+        if (!m.assigned || m.hidden_piece < 0 || !joinable(m.hidden_piece)) continue;
         const int v = chosen_view[c];
         const WinnerTop top = topOf(m, v);
         const double up = views[v].projection.towardSensor();
-        while (m.hidden_piece >= 0 && ownLowerPiece(c, m.hidden_piece)) {
+        int under_another = -1;  // the first joined piece under another part's cluster
+        while (m.hidden_piece >= 0 && joinable(m.hidden_piece)) {
+            if (under_another < 0 && !ownLowerPiece(c, m.hidden_piece))
+                under_another = m.hidden_piece;
             judged_own[c].push_back(m.hidden_piece);
             m.joined_unselected.push_back(m.hidden_piece);
             m.hidden_piece =
                 hiddenPiece(scene, top, up, unselected, unselected_box, judged_own[c], params);
         }
+        if (m.hidden_piece < 0) m.hidden_piece = under_another;
         std::vector<const CellIndices*> pieces = {&cellsOf(v)};
         for (int s : m.joined_clusters) pieces.push_back(&clusters[s]);
         for (int h : judged_own[c]) pieces.push_back(&unselected.cells[h]);

@@ -164,7 +164,8 @@ TEST(Fragments, APartLyingOnAnotherIsNotJoinedToIt) {
 // the bar only (a fragment), the far one under another cluster (not drawn:
 // all that matters is that it is no fragment of the bar). The joined match
 // explains the far piece too: a piece of the part lies under something else,
-// the part is covered.
+// the part is covered. The piece is the part's all the same: it joins the
+// match (the part is one cluster).
 TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     const PlateScene s = stepScene();
     const CellIndices bar = s.cellsAt(20, 40, 41, 50, 12.0f);
@@ -182,6 +183,9 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     EXPECT_TRUE(m.clusters[0].assigned);
     EXPECT_TRUE(m.clusters[0].covered);
     EXPECT_EQ(m.clusters[0].hidden_piece, 1);
+    EXPECT_EQ(m.clusters[0].joined_unselected, std::vector<int>{1});
+    EXPECT_NE(m.clusters[0].reason.find("lies under another cluster"), std::string::npos)
+        << m.clusters[0].reason;
     EXPECT_TRUE(m.picks.empty());
 }
 
