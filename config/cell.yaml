@@ -144,8 +144,8 @@ matching:
   max_unseen_percent: 20
   # which picks need no higher surface within clearance_cells of their outline: all, or only the joined and reviewed ones (overruled) (all | overruled)
   crowding_check: all
-  # which picks need no unseen cell in a shadow reaching a higher surface: all, or only the joined and reviewed ones (overruled) (all | overruled)
-  dark_contact_check: overruled
+  # which picks need no unseen cell in a shadow reaching a higher surface: all, only the joined and reviewed ones (overruled), or those and every other pick for a surface no identified part holds (unidentified) (all | overruled | unidentified)
+  dark_contact_check: unidentified
   # no pick under another identified part's aligned model (more than max_covered_cells cells) (true | false)
   model_cover_check: true
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)

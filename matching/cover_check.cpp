@@ -300,7 +300,8 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const std::vector<Eigen::Vector3f>& outline_points,
-                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm) {
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
+                     const std::vector<uint8_t>* identified) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
@@ -339,7 +340,10 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                     const int r = row + dr, c = col + dc;
                     if (r < 0 || c < 0 || r >= scene.rows() || c >= cols) continue;
                     if (!inWindow(r, c)) {
-                        reaches = true;  // leaves the window: unknown, assume the worst
+                        // Leaves the window: unknown, assume the worst; against
+                        // unidentified surfaces only, a surface it may reach
+                        // there is no evidence of one.
+                        reaches = reaches || !identified;
                         continue;
                     }
                     const CellIndex n = scene.index(r, c);
@@ -350,6 +354,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                     }
                     if (partItself(scene, cluster, nearby, up, n, margin_mm)) continue;
                     if (!onSurface(scene, r, c)) continue;  // an outlier is no surface
+                    if (identified && (*identified)[static_cast<std::size_t>(n)]) continue;
                     foreign.push_back(up * p.z);
                 }
             }

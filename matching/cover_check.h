@@ -17,6 +17,7 @@
 // matching/match.cpp turns the counts into decisions.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -126,9 +127,12 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 // a surface (not the part's own, not an outlier) higher than the part where the region
 // enters it, or leaves that window: what the sensor did not see there may be
 // that surface's overhang lying on the part (a cover hidden in its own or a
-// neighbour's shadow).
+// neighbour's shadow). With `identified` (one flag per scene cell), a
+// surface counts only where it is not flagged (a part no match identified),
+// and leaving the window does not count.
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const std::vector<Eigen::Vector3f>& outline_points,
-                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm);
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
+                     const std::vector<uint8_t>* identified = nullptr);
 
 }  // namespace pickcell

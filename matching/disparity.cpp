@@ -202,8 +202,8 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
         const int wr = dm.row0 + r - cluster.row0;
         const bool in_window = wr >= 0 && wr < cluster.rows;
         const int c_lo = in_window ? std::clamp(cluster.col0 - dm.col0, 0, cols) : cols;
-        const int c_hi = in_window ? std::clamp(cluster.col0 + cluster.cols - dm.col0, c_lo, cols)
-                                   : cols;
+        const int c_hi =
+            in_window ? std::clamp(cluster.col0 + cluster.cols - dm.col0, c_lo, cols) : cols;
         const Eigen::Vector3f* window_row =
             in_window ? &cluster.points[static_cast<std::size_t>(wr) * cluster.cols] : nullptr;
         const int sr = dm.row0 + r;

@@ -910,6 +910,43 @@ MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>&
         });
         withholdUnderModels(models, out.clusters, params);
     }
+    if (params.dark_contact_check == "unidentified") {
+        // The cells of every identified part (its clusters and the pieces it
+        // took). A shadow on a pick that reaches a higher surface none of
+        // them holds may hide the overhang of a part no match identified
+        // (seed 74: a T part the statistical filter removed whole lies over
+        // an L bracket's edge in the bracket's shadow).
+        std::vector<uint8_t> identified(scene.size(), 0);
+        auto mark = [&](const CellIndices& cells) {
+            for (CellIndex i : cells) identified[static_cast<std::size_t>(i)] = 1;
+        };
+        for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
+            const ClusterMatch& m = out.clusters[c];
+            if (!m.assigned) continue;
+            if (c < nc) mark(clusters[c]);
+            if (m.reviewed >= 0) mark(unselected.cells[m.reviewed]);
+            for (int k : m.joined_clusters) mark(clusters[k]);
+            for (int h : m.joined_unselected) mark(unselected.cells[h]);
+            if (m.joined_fragments && c < nc)
+                for (int f : fragments_of[c]) mark(unselected.cells[f]);
+        }
+        arena.execute([&] {
+            tbb::parallel_for(0, static_cast<int>(out.clusters.size()), [&](int c) {
+                ClusterMatch& m = out.clusters[c];
+                if (!m.assigned || m.withheld()) return;
+                const int t = m.pick.template_index;
+                const int dark = darkContactCells(
+                    scene, views[chosen_view[c]], outlineOf(prepared[t]), m.scores[t].T_world_part,
+                    params.clear_shadow_reach_cells, params.cover_margin_mm, &identified);
+                if (dark == 0) return;
+                m.covered = true;
+                m.dark_contact_cells = dark;
+                m.reason = "may be covered: " + std::to_string(dark) +
+                           " unseen cells of it lie in a shadow that reaches a surface no "
+                           "identified part holds";
+            });
+        });
+    }
 
     for (int c = 0; c < static_cast<int>(out.clusters.size()); ++c) {
         ClusterMatch& m = out.clusters[c];

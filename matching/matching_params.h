@@ -77,9 +77,13 @@ struct MatchingParams {
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
     // sensor did not see. overruled: only the joined and reviewed matches.
-    // `eval --scenes 100 --seed 1`: overruled 435 picks, 1 false; all 346
-    // picks, none false, and the same 99 scenes with a right first pick.
-    std::string dark_contact_check = "overruled";
+    // unidentified: those, and every other pick for a higher surface that no
+    // identified part's cells hold (an identified neighbour's aligned model
+    // answers for its own overhang: model_cover_check). `eval --scenes 100
+    // --seed 1`: overruled 437 picks, 1 false; unidentified 392, none false;
+    // all 348, none false; the same 99 scenes with a right first pick in
+    // each. Held out (seeds 2001-2050): 223 picks, 1 false; 199, none.
+    std::string dark_contact_check = "unidentified";
     // Every pick also needs no other identified part's aligned model over
     // its own (modelOverCells, more than max_covered_cells cells): an
     // overhang at its outline or in a shadow, which the scan cannot show.
@@ -227,8 +231,9 @@ struct MatchingParams {
                  {"all", "overruled"});
         v.choice("dark_contact_check", dark_contact_check,
                  "which picks need no unseen cell in a shadow reaching a higher surface: all, "
-                 "or only the joined and reviewed ones (overruled)",
-                 {"all", "overruled"});
+                 "only the joined and reviewed ones (overruled), or those and every other pick "
+                 "for a surface no identified part holds (unidentified)",
+                 {"all", "overruled", "unidentified"});
         v.flag("model_cover_check", model_cover_check,
                "no pick under another identified part's aligned model (more than "
                "max_covered_cells cells)");

@@ -489,6 +489,17 @@ TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
     SquareScene speck = scene(3.0f);  // one outlier high in the gap is no surface
     speck.lay(30, 31, 42, 43, 40.0f);
     EXPECT_EQ(dark(speck, 20), 0);
+
+    // Against the surfaces of identified parts only: the neighbour flagged
+    // as one is no cover; leaving the window is no contact either.
+    const SquareScene tall = scene(9.0f);
+    const ClusterView view = makeClusterView(tall.map, tall.part, MatchingParams{});
+    std::vector<uint8_t> identified(tall.map.size(), 0);
+    EXPECT_EQ(darkContactCells(tall.map, view, tall.template_points, I, 20, 0.5, &identified), 60);
+    EXPECT_EQ(darkContactCells(tall.map, view, tall.template_points, I, 2, 0.5, &identified), 0);
+    for (int r = 20; r < 40; ++r)
+        for (int c = 44; c < 50; ++c) identified[tall.map.index(r, c)] = 1;
+    EXPECT_EQ(darkContactCells(tall.map, view, tall.template_points, I, 20, 0.5, &identified), 0);
 }
 
 // A flat top holds x, y and yaw only through the few template points off the
@@ -496,10 +507,12 @@ TEST(CoverCheck, DarkContactCountsUnseenCellsWhoseShadowReachesAHigherSurface) {
 // weak direction (this square, 2 columns shadowed: OF 19 % after the coarse
 // stage, no match). The coarse stage keeps a hypothesis' start when its ICP
 // made it worse.
-// dark_contact_check: all holds every pick to the dark-contact test, not
-// only the joined and reviewed ones: a part whose unseen edge lies in a
-// shadow reaching a taller neighbour (4 cells away: not crowded) may have
-// that neighbour's overhang on it.
+// dark_contact_check holds picks to the dark-contact test beyond the joined
+// and reviewed ones: a part whose unseen edge lies in a shadow reaching a
+// taller neighbour (4 cells away: not crowded) may have that neighbour's
+// overhang on it. `unidentified` (the default) withholds it while no match
+// identifies the neighbour (the neighbour's aligned model then answers:
+// model_cover_check); `all` whatever the neighbour is.
 TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow) {
     SquareScene s;  // no plate seen: nothing to hold the template off the dark columns
     for (int r = 20; r < 40; ++r)
@@ -508,14 +521,33 @@ TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow)
     const CellIndices seen = visiblePart(s, 20, 40, 38, 40);
     const Template square = flatTemplate("square", 1, 20);
     MatchingParams params = smallSceneParams();
+    EXPECT_EQ(params.dark_contact_check, "unidentified");
     const MatchResult by_default = matchClusters(s.map, {seen}, {square}, params);
     ASSERT_TRUE(by_default.clusters[0].assigned) << by_default.clusters[0].reason;
-    EXPECT_EQ(by_default.picks.size(), 1u) << by_default.clusters[0].reason;
+    EXPECT_TRUE(by_default.clusters[0].covered);
+    EXPECT_NE(by_default.clusters[0].reason.find("no identified part"), std::string::npos)
+        << by_default.clusters[0].reason;
+    EXPECT_TRUE(by_default.picks.empty());
+    params.dark_contact_check = "overruled";
+    EXPECT_EQ(matchClusters(s.map, {seen}, {square}, params).picks.size(), 1u);
+
+    // The neighbour identified (a bar of its own template): no unknown
+    // surface in the shadow, the square is picked; `all` still withholds it.
+    Template bar = flatTemplate("bar", 2, 6);
+    for (int r = 0; r < 20; ++r)
+        for (int c = 0; c < 6; ++c) bar.map.at(r, c).z = 9.0f;
+    CellIndices neighbour;
+    for (int r = 20; r < 40; ++r)
+        for (int c = 44; c < 50; ++c) neighbour.push_back(s.map.index(r, c));
+    params.dark_contact_check = "unidentified";
+    const MatchResult known = matchClusters(s.map, {seen, neighbour}, {square, bar}, params);
+    ASSERT_TRUE(known.clusters[1].assigned) << known.clusters[1].reason;
+    EXPECT_EQ(known.clusters[1].pick.part, "bar");
+    EXPECT_FALSE(known.clusters[0].covered) << known.clusters[0].reason;
     params.dark_contact_check = "all";
-    const MatchResult all = matchClusters(s.map, {seen}, {square}, params);
+    const MatchResult all = matchClusters(s.map, {seen, neighbour}, {square, bar}, params);
     EXPECT_TRUE(all.clusters[0].covered);
     EXPECT_GT(all.clusters[0].dark_contact_cells, 0);
-    EXPECT_TRUE(all.picks.empty());
 }
 
 // Cells of one model's top where another's is higher by the margin: the
