@@ -81,9 +81,10 @@ void hideUnderNeighbours(std::vector<float>& z, int rows, int cols, float toward
             if (!std::isnan(z[i]) && isHidden(i, false)) hidden.push_back(i);
         }
     }
-    for (int pass = 0; pass < kHiddenPasses && !hidden.empty(); ++pass) {
+    for (int pass = 0; !hidden.empty(); ++pass) {
         for (std::size_t i : hidden) z[i] = kNaN;
         emptied.insert(emptied.end(), hidden.begin(), hidden.end());
+        if (pass == kHiddenPasses) break;
         next.clear();
         for (std::size_t i : hidden) {
             const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
@@ -97,8 +98,6 @@ void hideUnderNeighbours(std::vector<float>& z, int rows, int cols, float toward
         }
         std::swap(hidden, next);
     }
-    for (std::size_t i : hidden) z[i] = kNaN;
-    emptied.insert(emptied.end(), hidden.begin(), hidden.end());
 }
 
 // Fills the emptied cells that the hole filling left empty (a patch's inner

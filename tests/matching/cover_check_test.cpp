@@ -67,6 +67,15 @@ Template flatTemplate(const char* part, int id, int cols) {
     return t;
 }
 
+// The template with a checkerboard ripple of +-0.05 mm: EF 0.05 mm at the
+// right pose on the flat square, above a flat template's.
+Template rippled(Template t) {
+    for (int r = 0; r < t.map.rows(); ++r) {
+        for (int c = 0; c < t.map.cols(); ++c) t.map.at(r, c).z += (r + c) % 2 ? 0.05f : -0.05f;
+    }
+    return t;
+}
+
 // One thread, no edge margin: the hand-built scenes are small.
 MatchingParams smallSceneParams() {
     MatchingParams params;
@@ -290,10 +299,7 @@ TEST(CoverCheck, TwoPartsThatFitAlikeLeaveTheClusterUnassigned) {
 // "ambiguous" either.
 TEST(CoverCheck, APartThatExplainsClearlyMoreWinsOverATighterSmallerFit) {
     const SquareScene s;
-    Template square = flatTemplate("square", 1, 20);
-    for (int r = 0; r < 20; ++r) {  // a ripple of +-0.05 mm: EF 0.05 at the right pose
-        for (int c = 0; c < 20; ++c) square.map.at(r, c).z += (r + c) % 2 ? 0.05f : -0.05f;
-    }
+    const Template square = rippled(flatTemplate("square", 1, 20));
     const std::vector<Template> templates = {square, flatTemplate("tile", 2, 15)};
     MatchingParams params = smallSceneParams();
     const MatchResult m = matchClusters(s.map, {s.part}, templates, params);
@@ -313,10 +319,7 @@ TEST(CoverCheck, APartThatExplainsClearlyMoreWinsOverATighterSmallerFit) {
 // tighter fit of a smaller face; two scans of one face are not compared.
 TEST(CoverCheck, AFaceThatExplainsClearlyMoreWinsOverATighterSmallerFace) {
     const SquareScene s;
-    Template top = flatTemplate("block", 1, 20);
-    for (int r = 0; r < 20; ++r) {  // the ripple of the test above
-        for (int c = 0; c < 20; ++c) top.map.at(r, c).z += (r + c) % 2 ? 0.05f : -0.05f;
-    }
+    const Template top = rippled(flatTemplate("block", 1, 20));
     Template side = flatTemplate("block", 2, 15);
     side.T_template_model = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()) *
                             Eigen::Isometry3d::Identity();  // scanned with the model's y up

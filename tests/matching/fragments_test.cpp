@@ -24,30 +24,28 @@ float stepHeight(int col, int shadow = 20) {
     return col < shadow ? 3.0f : col == shadow ? kNaN : 12.0f;
 }
 
-Template stepTemplate(int shadow = 20) {
+// A template of rows x cols cells, flat along the rows: height(col) high.
+template <class Height>
+Template profileTemplate(const char* part, int id, int rows, int cols, Height height) {
     Template t;
-    t.part = "step";
-    t.id = 1;
-    t.map = RangeMap(20, 30);
+    t.part = part;
+    t.id = id;
+    t.map = RangeMap(rows, cols);
     t.map.grid = {0.0, kCell, 0.0, kCell};
-    for (int r = 0; r < 20; ++r) {
-        for (int c = 0; c < 30; ++c)
-            t.map.at(r, c) = {float(c * kCell), float(r * kCell), stepHeight(c, shadow)};
+    for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols; ++c)
+            t.map.at(r, c) = {float(c * kCell), float(r * kCell), height(c)};
     }
     return t;
 }
 
+Template stepTemplate(int shadow = 20) {
+    return profileTemplate("step", 1, 20, 30, [shadow](int c) { return stepHeight(c, shadow); });
+}
+
 // A flat square template, n x n cells, z high.
 Template squareTemplate(const char* part, int id, int n, float z) {
-    Template t;
-    t.part = part;
-    t.id = id;
-    t.map = RangeMap(n, n);
-    t.map.grid = {0.0, kCell, 0.0, kCell};
-    for (int r = 0; r < n; ++r) {
-        for (int c = 0; c < n; ++c) t.map.at(r, c) = {float(c * kCell), float(r * kCell), z};
-    }
-    return t;
+    return profileTemplate(part, id, n, n, [z](int) { return z; });
 }
 
 // An 80 x 80 plate (z 0) holding objects drawn into it cell by cell.
@@ -335,20 +333,9 @@ TEST(Neighbours, ThePiecesOfOnePartSideBySideAreMatchedAsOne) {
 // explains both.
 TEST(Neighbours, AMatchCoveredByAnUnidentifiedNeighbourIsTriedWithIt) {
     constexpr int kRows = 12;
-    auto narrow = [](const char* part, int id, int cols, auto height) {
-        Template t;
-        t.part = part;
-        t.id = id;
-        t.map = RangeMap(kRows, cols);
-        t.map.grid = {0.0, kCell, 0.0, kCell};
-        for (int r = 0; r < kRows; ++r) {
-            for (int c = 0; c < cols; ++c)
-                t.map.at(r, c) = {float(c * kCell), float(r * kCell), height(c)};
-        }
-        return t;
-    };
-    const Template step = narrow("step", 1, 30, [](int c) { return stepHeight(c); });
-    const Template slab = narrow("slab", 2, 28, [](int) { return 3.0f; });
+    const Template step =
+        profileTemplate("step", 1, kRows, 30, [](int c) { return stepHeight(c); });
+    const Template slab = profileTemplate("slab", 2, kRows, 28, [](int) { return 3.0f; });
     PlateScene s;
     for (int r = 0; r < kRows; ++r) {
         for (int c = 0; c < 30; ++c) s.set(20 + r, 20 + c, stepHeight(c));
