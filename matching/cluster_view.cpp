@@ -12,55 +12,93 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// Least-squares line value = a * u + b; returns the rms residual.
-double fitLine(const std::vector<double>& u, const std::vector<double>& value, double& a,
-               double& b) {
-    const double n = static_cast<double>(u.size());
-    double su = 0, sv = 0, suu = 0, suv = 0;
-    for (std::size_t i = 0; i < u.size(); ++i) {
-        su += u[i];
-        sv += value[i];
-        suu += u[i] * u[i];
-        suv += u[i] * value[i];
+// Least-squares line value = a * u + b from running sums (no copy of the
+// cells: the vectors of the first version were a tenth of a view's time, in
+// their growth and its page faults).
+struct LineFit {
+    double n = 0, su = 0, sv = 0, suu = 0, suv = 0;
+    void add(double u, double value) {
+        n += 1, su += u, sv += value, suu += u * u, suv += u * value;
     }
-    const double det = n * suu - su * su;
-    if (!(std::abs(det) > 1e-12 * n * n)) return std::numeric_limits<double>::infinity();
-    a = (n * suv - su * sv) / det;
-    b = (sv - a * su) / n;
-    double ss = 0;
-    for (std::size_t i = 0; i < u.size(); ++i) ss += std::pow(a * u[i] + b - value[i], 2);
-    return std::sqrt(ss / n);
-}
+    bool solve(double& a, double& b) const {
+        const double det = n * suu - su * su;
+        if (!(std::abs(det) > 1e-12 * n * n)) return false;
+        a = (n * suv - su * sv) / det;
+        b = (sv - a * su) / n;
+        return true;
+    }
+};
 
 // Both models fitted on the cluster's own cells; the better one wins.
 GridProjection fitProjection(const RangeMap& scene, const CellIndices& cells) {
     GridProjection best;
     best.rms_cells = std::numeric_limits<double>::infinity();
     for (bool pinhole : {false, true}) {
-        std::vector<double> u, v, col, row;
+        auto uv = [&](const Point3f& p) {
+            return pinhole ? Eigen::Vector2d(p.x / p.z, p.y / p.z) : Eigen::Vector2d(p.x, p.y);
+        };
+        LineFit fx, fy;
         bool usable = true;
         for (CellIndex i : cells) {
             const Point3f& p = scene[i];
             if (!p.valid()) continue;
             if (pinhole && !(p.z > 0.0f)) usable = false;
-            u.push_back(pinhole ? p.x / p.z : p.x);
-            v.push_back(pinhole ? p.y / p.z : p.y);
-            col.push_back(scene.colOf(i));
-            row.push_back(scene.rowOf(i));
+            const Eigen::Vector2d q = uv(p);
+            fx.add(q.x(), scene.colOf(i));
+            fy.add(q.y(), scene.rowOf(i));
         }
-        if (!usable) continue;
         GridProjection g;
         g.pinhole = pinhole;
-        const double ex = fitLine(u, col, g.ax, g.bx);
-        const double ey = fitLine(v, row, g.ay, g.by);
-        g.rms_cells = std::hypot(ex, ey);
+        if (!usable || !fx.solve(g.ax, g.bx) || !fy.solve(g.ay, g.by)) continue;
+        double ss = 0.0;  // squared residuals in cells, both axes
+        for (CellIndex i : cells) {
+            const Point3f& p = scene[i];
+            if (!p.valid()) continue;
+            const Eigen::Vector2d q = uv(p);
+            ss += std::pow(g.ax * q.x() + g.bx - scene.colOf(i), 2) +
+                  std::pow(g.ay * q.y() + g.by - scene.rowOf(i), 2);
+        }
+        g.rms_cells = std::sqrt(ss / fx.n);
         if (g.rms_cells < best.rms_cells) best = g;
     }
     return best;
 }
 
+// A neighbourhood whose cells leave the plane fitted in z by more than this
+// (rms, mm; 5 sigma of the sensor's noise) straddles a step: no surface.
+constexpr double kMaxPlaneRmsMm = 0.1;
+
+// Normal of the plane z = a x + b y + c fitted to a neighbourhood with the
+// centred second moments `cov` by least squares in z: on a height map x and y
+// are the grid's and exact, the noise is in z alone, so this is the fit the
+// noise model asks for (total least squares also minimises distances in x and
+// y). Solving the 2 x 2 normal equations
+//     [sxx sxy] [a]   [sxz]
+//     [sxy syy] [b] = [syz]
+// replaces a 3 x 3 eigen decomposition (its trigonometry was most of the
+// normals' time). Normal (-a, -b, 1) / |.|, NaN if the cells lie on one line
+// in the plane (a vanishing determinant of the xy moments). off_plane if they
+// leave the plane by more than kMaxPlaneRmsMm: across a step neither fit is a
+// surface, and the caller takes the total least-squares plane, which leans
+// toward the step's unseen wall, the pull the ICP's step handling was built
+// on (a step block's two pieces align only with it: Fragments tests).
+Eigen::Vector3f heightMapNormal(const Eigen::Matrix3d& cov, bool& off_plane) {
+    off_plane = false;
+    const double sxx = cov(0, 0), sxy = cov(0, 1), syy = cov(1, 1);
+    const double det = sxx * syy - sxy * sxy;
+    if (!(det > 1e-8 * (sxx + syy) * (sxx + syy))) return Eigen::Vector3f::Constant(kNaN);
+    const double a = (cov(0, 2) * syy - cov(1, 2) * sxy) / det;
+    const double b = (cov(1, 2) * sxx - cov(0, 2) * sxy) / det;
+    // Mean squared residual in z: szz - (a sxz + b syz).
+    off_plane = cov(2, 2) - a * cov(0, 2) - b * cov(1, 2) > kMaxPlaneRmsMm * kMaxPlaneRmsMm;
+    if (off_plane) return Eigen::Vector3f::Constant(kNaN);
+    return Eigen::Vector3d(-a, -b, 1.0).normalized().cast<float>();
+}
+
 // Normal of the least-squares plane through the valid cells of each valid
-// cell's (2s+1)^2 neighbourhood (clipped at the window): the eigenvector of the
+// cell's (2s+1)^2 neighbourhood (clipped at the window): on a height map the
+// fit in z (heightMapNormal) unless the cells straddle a step; there, and on a
+// camera cloud, whose noise runs along the rays, the eigenvector of the
 // smallest eigenvalue of their covariance. A wider window than two differences
 // averages the z quantisation (0.06 mm over 0.1 mm cells would tilt a two-cell
 // difference by up to 30°).
@@ -74,6 +112,7 @@ GridProjection fitProjection(const RangeMap& scene, const CellIndices& cells) {
 // sliding subtraction loses ~1e-9 mm^2 where a flat patch's smallest moment
 // is ~1e-2: the normals agree with direct fits to ~1e-7 (test).
 void planeNormals(ClusterView& v, int s) {
+    const bool height_map = !v.projection.pinhole;
     constexpr int kMoments = 10;  // n, x, y, z, xx, xy, xz, yy, yz, zz
     using Moments = std::array<double, kMoments>;
     std::vector<Moments> column(v.cols, Moments{});
@@ -106,6 +145,14 @@ void planeNormals(ClusterView& v, int s) {
             Eigen::Matrix3d cov;
             cov << m[4], m[5], m[6], m[5], m[7], m[8], m[6], m[8], m[9];
             cov = cov / n - mean * mean.transpose();
+            if (height_map) {
+                bool off_plane = false;
+                const Eigen::Vector3f normal = heightMapNormal(cov, off_plane);
+                if (!off_plane) {
+                    v.normals[i] = normal;  // NaN on a line
+                    continue;
+                }
+            }
             eig.computeDirect(cov);
             // Cells on one line span no plane: the middle eigenvalue is then
             // zero up to the rounding of the moments.
