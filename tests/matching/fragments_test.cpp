@@ -187,6 +187,34 @@ TEST(Fragments, APieceUnderAnotherClusterMeansCovered) {
     EXPECT_TRUE(m.picks.empty());
 }
 
+// A piece that two matches hold stays apart: two clusters of the bar (as
+// when pieces of one part are matched separately) both join the near piece
+// and both find the far piece under them; it is neither's own, so neither
+// joins it, and both stay covered by it.
+TEST(Fragments, AHiddenPieceTwoMatchesHoldJoinsNeither) {
+    const PlateScene s = stepScene();
+    const CellIndices bar = s.cellsAt(20, 40, 41, 50, 12.0f);
+    const CellIndices near_piece = s.cellsAt(20, 40, 24, 40, 3.0f);
+    const CellIndices far_piece = s.cellsAt(20, 40, 20, 24, 3.0f);
+    const MatchResult one = matchClusters(s.map, {bar}, {stepTemplate()}, smallSceneParams(),
+                                          unselectedClusters({near_piece, far_piece}, {{0}}));
+    ASSERT_TRUE(one.clusters[0].assigned) << one.clusters[0].reason;
+    EXPECT_EQ(one.clusters[0].joined_unselected, std::vector<int>{1});  // one holder: joined
+
+    const MatchResult two =
+        matchClusters(s.map, {bar, bar}, {stepTemplate()}, smallSceneParams(),
+                      unselectedClusters({near_piece, far_piece}, {{0}, {0}}));
+    for (int c : {0, 1}) {
+        const ClusterMatch& m = two.clusters[static_cast<std::size_t>(c)];
+        ASSERT_TRUE(m.assigned) << c << ": " << m.reason;
+        EXPECT_TRUE(m.joined_fragments) << c;
+        EXPECT_EQ(m.hidden_piece, 1) << c;
+        EXPECT_TRUE(m.joined_unselected.empty()) << c;
+        EXPECT_TRUE(m.covered) << c;
+    }
+    EXPECT_TRUE(two.picks.empty());
+}
+
 // The bar split in two selected clusters (its last rows a strip too small to
 // identify, which the bar's winner takes as a piece), and the far piece of
 // the base under both: the part's own lower piece, joined and picked. Under
