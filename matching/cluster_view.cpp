@@ -12,9 +12,9 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// Least-squares line value = a * u + b from running sums (no copy of the
-// cells: the vectors of the first version were a tenth of a view's time, in
-// their growth and its page faults).
+// Least-squares line value = a * u + b from running sums: no copy of the
+// cells into vectors, whose growth and page faults showed in a view's
+// profile.
 struct LineFit {
     double n = 0, su = 0, sv = 0, suu = 0, suv = 0;
     void add(double u, double value) {
