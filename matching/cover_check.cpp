@@ -35,11 +35,9 @@ struct CellRect {
     int r0, r1, c0, c1;
 };
 CellRect extent(const RangeMap& scene, const FootprintTop& cells, int margin, bool clip) {
+    const CellBox box = cells.box();
     CellRect b{scene.rows(), -1, scene.cols(), -1};
-    for (const auto& [i, h] : cells) {
-        b.r0 = std::min(b.r0, scene.rowOf(i)), b.r1 = std::max(b.r1, scene.rowOf(i));
-        b.c0 = std::min(b.c0, scene.colOf(i)), b.c1 = std::max(b.c1, scene.colOf(i));
-    }
+    if (!box.empty()) b = {box.row_min, box.row_max, box.col_min, box.col_max};
     b.r0 -= margin, b.r1 += margin, b.c0 -= margin, b.c1 += margin;
     if (clip) {
         b.r0 = std::max(0, b.r0), b.c0 = std::max(0, b.c0);

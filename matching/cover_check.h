@@ -64,6 +64,11 @@ class FootprintTop {
         return k < 0 ? end() : entries_.begin() + k;
     }
     std::size_t count(CellIndex i) const { return find(i) != end() ? 1 : 0; }
+    // The footprint's extent in scene cells (empty if it has no cell).
+    CellBox box() const {
+        if (empty()) return {};
+        return {r0_, r0_ + rows_ - 1, c0_, c0_ + cols_ - 1};
+    }
 
   private:
     int scene_cols_ = 1, r0_ = 0, c0_ = 0, rows_ = 0, cols_ = 0;

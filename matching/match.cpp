@@ -221,22 +221,14 @@ bool explains(const RangeMap& scene, const WinnerTop& top, double up, const Cell
            params.fragment_explained_percent;
 }
 
-// Bounding box of a footprint, for a cheap test before explainedPercent.
-CellBox footprintBox(const RangeMap& scene, const FootprintTop& top) {
-    CellIndices cells;
-    cells.reserve(top.size());
-    for (const auto& [i, h] : top) cells.push_back(i);
-    return boundingBox(scene, cells);
-}
-
 // An unselected cluster, not one of `own_fragments`, that the aligned winner
 // explains: a piece of the part that segmentation found under another
 // cluster. -1 if none.
 int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
                 const UnselectedClusters& unselected, const std::vector<CellBox>& unselected_box,
                 const std::vector<int>& own_fragments, const MatchingParams& params) {
-    const CellBox reach =
-        footprintBox(scene, top.silhouette.empty() ? top.scanned : top.silhouette);
+    // The footprint's box, a cheap test before explainedPercent.
+    const CellBox reach = (top.silhouette.empty() ? top.scanned : top.silhouette).box();
     for (int h = 0; h < static_cast<int>(unselected.cells.size()); ++h) {
         const bool own =
             std::find(own_fragments.begin(), own_fragments.end(), h) != own_fragments.end();
@@ -269,7 +261,7 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
     m.part = part;
     m.centre = T_world_part * p.centroid;
     m.top = templateTop(scene, projection, outlineOf(p), T_world_part);
-    m.box = footprintBox(scene, m.top);
+    m.box = m.top.box();
     return m;
 }
 

@@ -586,6 +586,12 @@ TEST(CoverCheck, AFootprintTopKeepsEachCellsHighestHeight) {
     EXPECT_EQ(top.count(map.index(2, 6)), 0u);  // in the extent, not in the footprint
     EXPECT_EQ(top.count(map.index(9, 9)), 0u);
     EXPECT_EQ(top.count(-1), 0u);
+    const CellBox box = top.box();  // rows 2-4, cols 3-6
+    EXPECT_EQ(box.row_min, 2);
+    EXPECT_EQ(box.row_max, 4);
+    EXPECT_EQ(box.col_min, 3);
+    EXPECT_EQ(box.col_max, 6);
+    EXPECT_TRUE(FootprintTop().box().empty());
     EXPECT_TRUE(FootprintTop().empty());
     EXPECT_EQ(FootprintTop().count(0), 0u);
 }
