@@ -1,55 +1,96 @@
 #pragma once
-// Four-float lanes (GCC/Clang vector extensions: SSE on x86-64, NEON on ARM)
-// for the statistical filter's window search, and the order statistics it
-// needs on a dense array of squared distances.
+// Float lanes (GCC/Clang vector extensions) for the statistical filter's
+// window search, and the order statistics it needs on a dense array of
+// squared distances. W = 4 lanes is SSE on x86-64 (NEON on ARM), the
+// baseline every x86-64 CPU has; W = 8 is one AVX2 register, used where the
+// CPU has it (statistical_filter.cpp compiles that search for AVX2 and picks
+// it at run time). Everything here is inlined into the search, so the 8-lane
+// code only ever runs inside the AVX2-compiled function.
 //
 // Why: a cell's k nearest neighbours come from a window of ~35 cells (7 rows
-// x 5 columns on the paper's grid). As nine lane vectors, counting entries
-// below a value, the largest entry below it and the sum of roots are a few
-// vector operations each, without a data-dependent branch, where a scalar
-// selection (nth_element) mispredicted on every other step.
+// x 5 columns on the paper's grid). As nine 4-lane (five 8-lane) vectors,
+// counting entries below a value, the largest entry below it and the sum of
+// roots are a few vector operations each, without a data-dependent branch,
+// where a scalar selection (nth_element) mispredicted on every other step.
+// Every function returns the same for W = 4 and W = 8 (counts and order
+// statistics are exact, rootSumBelow is an exact sum).
 //
 // NaN entries (cells outside the set, padding) take part in no comparison,
-// so every function below ignores them. Arrays hold n lane vectors: 4n floats.
+// so every function below ignores them. Arrays hold n lane vectors: W n floats.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <limits>
 
+#define PICKCELL_LANES_INLINE [[gnu::always_inline]] inline
+
 namespace pickcell::lanes {
 
-constexpr int kWidth = 4;
-typedef float Lanes __attribute__((vector_size(kWidth * sizeof(float))));
-typedef int LaneMask __attribute__((vector_size(kWidth * sizeof(int))));
+constexpr int kMaxWidth = 8;
 
-inline Lanes splat(float v) { return Lanes{} + v; }
-inline Lanes load(const float* p) {  // unaligned
-    Lanes v;
+template <int W>
+struct Types {
+    static_assert(W == 4 || W == 8, "4 or 8 lanes");
+    typedef float Lanes __attribute__((vector_size(W * sizeof(float))));
+    typedef int Mask __attribute__((vector_size(W * sizeof(int))));
+    typedef double Half __attribute__((vector_size(W / 2 * sizeof(double))));
+};
+template <int W>
+using Lanes = typename Types<W>::Lanes;
+template <int W>
+using Mask = typename Types<W>::Mask;
+
+template <int W>
+PICKCELL_LANES_INLINE Lanes<W> splat(float v) {
+    return Lanes<W>{} + v;
+}
+template <int W>
+PICKCELL_LANES_INLINE Lanes<W> load(const float* p) {  // unaligned
+    Lanes<W> v;
     std::memcpy(&v, p, sizeof v);
     return v;
 }
-inline void store(float* p, Lanes v) { std::memcpy(p, &v, sizeof v); }
+template <int W>
+PICKCELL_LANES_INLINE void store(float* p, Lanes<W> v) {
+    std::memcpy(p, &v, sizeof v);
+}
 
-// Horizontal reductions by two shuffles (lane access would go through memory).
-inline int sum(LaneMask v) {
-    v += __builtin_shufflevector(v, v, 2, 3, 0, 1);
-    v += __builtin_shufflevector(v, v, 1, 0, 3, 2);
-    return v[0];
+// Each lane's partner `Offset` lanes away within its group of 2 Offset lanes
+// (Offset = half the lanes, ..., 2, 1): the steps of a horizontal reduction
+// by shuffles (lane access would go through memory).
+template <int Offset, class V>
+PICKCELL_LANES_INLINE V swapped(V v) {
+    constexpr int w = sizeof(V) / sizeof(v[0]);
+    if constexpr (w == 2 && Offset == 1) return __builtin_shufflevector(v, v, 1, 0);
+    if constexpr (w == 4 && Offset == 2) return __builtin_shufflevector(v, v, 2, 3, 0, 1);
+    if constexpr (w == 4 && Offset == 1) return __builtin_shufflevector(v, v, 1, 0, 3, 2);
+    if constexpr (w == 8 && Offset == 4)
+        return __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3);
+    if constexpr (w == 8 && Offset == 2)
+        return __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5);
+    if constexpr (w == 8 && Offset == 1)
+        return __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6);
 }
-inline float max(Lanes v) {
-    Lanes w = __builtin_shufflevector(v, v, 2, 3, 0, 1);
-    v = w > v ? w : v;
-    w = __builtin_shufflevector(v, v, 1, 0, 3, 2);
-    v = w > v ? w : v;
-    return v[0];
+// f over every lane, the result in lane 0.
+template <class V, class F>
+PICKCELL_LANES_INLINE V reduce(V v, F f) {
+    constexpr int w = sizeof(V) / sizeof(v[0]);
+    if constexpr (w >= 8) v = f(v, swapped<4>(v));
+    if constexpr (w >= 4) v = f(v, swapped<2>(v));
+    return f(v, swapped<1>(v));
 }
-inline float min(Lanes v) {
-    Lanes w = __builtin_shufflevector(v, v, 2, 3, 0, 1);
-    v = w < v ? w : v;
-    w = __builtin_shufflevector(v, v, 1, 0, 3, 2);
-    v = w < v ? w : v;
-    return v[0];
+template <class V>
+PICKCELL_LANES_INLINE auto sum(V v) {
+    return reduce(v, [](V a, V b) { return a + b; })[0];
+}
+template <class V>
+PICKCELL_LANES_INLINE float max(V v) {
+    return reduce(v, [](V a, V b) { return a > b ? a : b; })[0];
+}
+template <class V>
+PICKCELL_LANES_INLINE float min(V v) {
+    return reduce(v, [](V a, V b) { return a < b ? a : b; })[0];
 }
 
 // One pass: the number of entries <= `reach` and, around `guess`, the number
@@ -60,17 +101,18 @@ struct Survey {
     float largest_at_most = -std::numeric_limits<float>::infinity();
     float smallest_above = std::numeric_limits<float>::infinity();
 };
-inline Survey survey(const float* d, std::size_t n, float reach, float guess) {
-    const Lanes vr = splat(reach), vg = splat(guess);
-    const Lanes low = splat(-std::numeric_limits<float>::infinity()), high = -low;
-    LaneMask cr = {}, cg = {};
-    Lanes lo = low, hi = high;
+template <int W>
+PICKCELL_LANES_INLINE Survey survey(const float* d, std::size_t n, float reach, float guess) {
+    const Lanes<W> vr = splat<W>(reach), vg = splat<W>(guess);
+    const Lanes<W> low = splat<W>(-std::numeric_limits<float>::infinity()), high = -low;
+    Mask<W> cr = {}, cg = {};
+    Lanes<W> lo = low, hi = high;
     for (std::size_t i = 0; i < n; ++i) {
-        const Lanes x = load(d + kWidth * i);
+        const Lanes<W> x = load<W>(d + W * i);
         cr -= x <= vr;  // true is -1
-        const LaneMask in = x <= vg;
+        const Mask<W> in = x <= vg;
         cg -= in;
-        const Lanes y = in ? x : low, z = x > vg ? x : high;
+        const Lanes<W> y = in ? x : low, z = x > vg ? x : high;
         lo = y > lo ? y : lo;
         hi = z < hi ? z : hi;
     }
@@ -79,17 +121,19 @@ inline Survey survey(const float* d, std::size_t n, float reach, float guess) {
 }
 
 // The two largest over the lanes of per-lane pairs (a0 >= a1), as a multiset:
-// each step merges every lane's pair with another lane's.
-inline void largestTwo(Lanes a0, Lanes a1, float* first, float* second) {
-    for (int step = 0; step < 2; ++step) {
-        const Lanes b0 = step == 0 ? __builtin_shufflevector(a0, a0, 2, 3, 0, 1)
-                                   : __builtin_shufflevector(a0, a0, 1, 0, 3, 2);
-        const Lanes b1 = step == 0 ? __builtin_shufflevector(a1, a1, 2, 3, 0, 1)
-                                   : __builtin_shufflevector(a1, a1, 1, 0, 3, 2);
-        const Lanes low0 = a0 < b0 ? a0 : b0, high1 = a1 > b1 ? a1 : b1;
-        a0 = a0 > b0 ? a0 : b0;
-        a1 = low0 > high1 ? low0 : high1;
-    }
+// each step merges every lane's pair with its partner lane's.
+template <int Offset, class V>
+PICKCELL_LANES_INLINE void mergePairs(V& a0, V& a1) {
+    const V b0 = swapped<Offset>(a0), b1 = swapped<Offset>(a1);
+    const V low0 = a0 < b0 ? a0 : b0, high1 = a1 > b1 ? a1 : b1;
+    a0 = a0 > b0 ? a0 : b0;
+    a1 = low0 > high1 ? low0 : high1;
+}
+template <class V>
+PICKCELL_LANES_INLINE void largestTwo(V a0, V a1, float* first, float* second) {
+    if constexpr (sizeof(V) / sizeof(a0[0]) == 8) mergePairs<4>(a0, a1);
+    mergePairs<2>(a0, a1);
+    mergePairs<1>(a0, a1);
     *first = a0[0];
     *second = a1[0];
 }
@@ -100,15 +144,16 @@ struct Below {
     float largest[2] = {-std::numeric_limits<float>::infinity(),
                         -std::numeric_limits<float>::infinity()};
 };
-inline Below below(const float* d, std::size_t n, float v) {
-    const Lanes vv = splat(v), none = splat(-std::numeric_limits<float>::infinity());
-    LaneMask c = {};
-    Lanes m0 = none, m1 = none;
+template <int W>
+PICKCELL_LANES_INLINE Below below(const float* d, std::size_t n, float v) {
+    const Lanes<W> vv = splat<W>(v), none = splat<W>(-std::numeric_limits<float>::infinity());
+    Mask<W> c = {};
+    Lanes<W> m0 = none, m1 = none;
     for (std::size_t i = 0; i < n; ++i) {
-        const Lanes x = load(d + kWidth * i);
-        const LaneMask in = x < vv;
+        const Lanes<W> x = load<W>(d + W * i);
+        const Mask<W> in = x < vv;
         c -= in;
-        const Lanes y = in ? x : none, y_low = y < m0 ? y : m0;
+        const Lanes<W> y = in ? x : none, y_low = y < m0 ? y : m0;
         m1 = y_low > m1 ? y_low : m1;
         m0 = y > m0 ? y : m0;
     }
@@ -124,15 +169,16 @@ struct Above {
     float smallest[2] = {std::numeric_limits<float>::infinity(),
                          std::numeric_limits<float>::infinity()};
 };
-inline Above above(const float* d, std::size_t n, float v) {
+template <int W>
+PICKCELL_LANES_INLINE Above above(const float* d, std::size_t n, float v) {
     // The two smallest are the negated two largest of the negated entries.
-    const Lanes vv = splat(v), none = splat(-std::numeric_limits<float>::infinity());
-    LaneMask c = {};
-    Lanes m0 = none, m1 = none;
+    const Lanes<W> vv = splat<W>(v), none = splat<W>(-std::numeric_limits<float>::infinity());
+    Mask<W> c = {};
+    Lanes<W> m0 = none, m1 = none;
     for (std::size_t i = 0; i < n; ++i) {
-        const Lanes x = load(d + kWidth * i);
+        const Lanes<W> x = load<W>(d + W * i);
         c -= x <= vv;
-        const Lanes y = x > vv ? -x : none, y_low = y < m0 ? y : m0;
+        const Lanes<W> y = x > vv ? -x : none, y_low = y < m0 ? y : m0;
         m1 = y_low > m1 ? y_low : m1;
         m0 = y > m0 ? y : m0;
     }
@@ -149,20 +195,25 @@ inline Above above(const float* d, std::size_t n, float v) {
 // magnitude (neighbour distances of one window do, short of points 1e-6 apart),
 // a double sum of a few hundred of them is exact, so it does not depend on the
 // order of the entries.
-inline double rootSumBelow(const float* d, std::size_t n, float v) {
-    typedef double Doubles __attribute__((vector_size(2 * sizeof(double))));
-    const Lanes vv = splat(v), zero = {};
-    Doubles lo = {}, hi = {};
+template <int W>
+PICKCELL_LANES_INLINE double rootSumBelow(const float* d, std::size_t n, float v) {
+    typedef typename Types<W>::Half Half;
+    const Lanes<W> vv = splat<W>(v), zero = {};
+    Half lo = {}, hi = {};
     for (std::size_t i = 0; i < n; ++i) {
-        const Lanes x = load(d + kWidth * i);
-        const Lanes y = x < vv ? x : zero;
-        Lanes root;
-        for (int l = 0; l < kWidth; ++l) root[l] = std::sqrt(y[l]);
-        lo += __builtin_convertvector(__builtin_shufflevector(root, root, 0, 1), Doubles);
-        hi += __builtin_convertvector(__builtin_shufflevector(root, root, 2, 3), Doubles);
+        const Lanes<W> x = load<W>(d + W * i);
+        const Lanes<W> y = x < vv ? x : zero;
+        Lanes<W> root;
+        for (int l = 0; l < W; ++l) root[l] = std::sqrt(y[l]);
+        if constexpr (W == 8) {
+            lo += __builtin_convertvector(__builtin_shufflevector(root, root, 0, 1, 2, 3), Half);
+            hi += __builtin_convertvector(__builtin_shufflevector(root, root, 4, 5, 6, 7), Half);
+        } else {
+            lo += __builtin_convertvector(__builtin_shufflevector(root, root, 0, 1), Half);
+            hi += __builtin_convertvector(__builtin_shufflevector(root, root, 2, 3), Half);
+        }
     }
-    lo += hi;
-    return lo[0] + lo[1];
+    return sum(lo + hi);
 }
 
 // The k-th smallest entry (k >= 1; at least k entries are not NaN) and the
@@ -170,31 +221,32 @@ inline double rootSumBelow(const float* d, std::size_t n, float v) {
 // guess, the previous cell's answer: on a smooth surface it is within a few
 // values of the new one, so one or two passes decide it (a guess further off
 // is first rescaled). After `steps` values one selection over the entries
-// (copied to `scratch`, room for 4n) runs instead.
+// (copied to `scratch`, room for W n) runs instead.
 struct Kth {
     float value = 0.0f;
     std::size_t below = 0;
 };
-inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey around, int steps,
-                       float* scratch) {
+template <int W>
+PICKCELL_LANES_INLINE Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey around,
+                                      int steps, float* scratch) {
     // A guess far off (a run's first cell, a chunk's): on a surface the number of
     // entries within a squared distance grows about linearly with it (a disc's
     // area), so a guess scaled by k / count lands within a few values.
     for (int rescale = 0; rescale < 2; ++rescale) {
         const long e = static_cast<long>(around.at_most_guess) - static_cast<long>(k);
         if (std::abs(e) <= steps / 2) break;
-        const float guess = around.at_most_guess > 1
-                                ? around.guess * static_cast<float>(k) /
-                                      static_cast<float>(around.at_most_guess)
-                                : around.smallest_above * static_cast<float>(k);
-        around = survey(d, n, guess, guess);
+        const float guess =
+            around.at_most_guess > 1
+                ? around.guess * static_cast<float>(k) / static_cast<float>(around.at_most_guess)
+                : around.smallest_above * static_cast<float>(k);
+        around = survey<W>(d, n, guess, guess);
     }
     if (around.at_most_guess >= k) {
         // Down: v has >= k entries <= it; it is the k-th once fewer lie below.
         // Each pass also sees the next value down, decided at once if single.
         float v = around.largest_at_most;
         for (int s = 0; s < steps; ++s) {
-            const Below b = below(d, n, v);
+            const Below b = below<W>(d, n, v);
             if (b.count < k) return {v, b.count};
             const bool single = b.largest[1] < b.largest[0];
             if (single && b.count - 1 < k) return {b.largest[0], b.count - 1};
@@ -207,7 +259,7 @@ inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey arou
         std::size_t at_most_u = around.at_most_guess;
         float v = around.smallest_above;
         for (int s = 0; s < steps; ++s) {
-            const Above a = above(d, n, v);
+            const Above a = above<W>(d, n, v);
             if (a.at_most >= k) return {v, at_most_u};
             const bool single = a.smallest[0] < a.smallest[1];
             if (single && a.at_most + 1 >= k) return {a.smallest[0], a.at_most};
@@ -215,13 +267,15 @@ inline Kth kthSmallest(const float* d, std::size_t n, std::size_t k, Survey arou
             v = single ? a.smallest[1] : a.smallest[0];
         }
     }
-    const std::size_t m = static_cast<std::size_t>(
-        std::remove_if(scratch, std::copy(d, d + kWidth * n, scratch),
-                       [](float x) { return std::isnan(x); }) -
-        scratch);
+    const std::size_t m =
+        static_cast<std::size_t>(std::remove_if(scratch, std::copy(d, d + W * n, scratch),
+                                                [](float x) { return std::isnan(x); }) -
+                                 scratch);
     std::nth_element(scratch, scratch + (k - 1), scratch + m);
     const float v = scratch[k - 1];
-    return {v, below(d, n, v).count};
+    return {v, below<W>(d, n, v).count};
 }
 
 }  // namespace pickcell::lanes
+
+#undef PICKCELL_LANES_INLINE

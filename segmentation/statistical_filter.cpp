@@ -17,19 +17,19 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 float sq(float v) { return v * v; }
 
-using lanes::Lanes;
+#define PICKCELL_SEARCH_INLINE [[gnu::always_inline]] inline
 
 // The set's cells as three coordinate planes (structure of arrays) over the
 // map, z NaN for every other cell: a window row is then contiguous floats per
 // axis, and a cell outside the set gets a NaN distance, which no comparison
-// accepts (its x and y are left as they are). Padded by one lane vector, so a
-// row's last lanes may read past the map's end.
+// accepts (its x and y are left as they are). Padded by one vector of the
+// widest lanes, so a row's last lanes may read past the map's end.
 struct Planes {
     std::vector<float> x, y, z;
 };
 
 void fillPlanes(const RangeMap& map, const CellIndices& cells, Planes* planes) {
-    const std::size_t n = map.size() + lanes::kWidth;
+    const std::size_t n = map.size() + lanes::kMaxWidth;
     planes->x.resize(n);
     planes->y.resize(n);
     planes->z.assign(n, std::numeric_limits<float>::quiet_NaN());
@@ -46,26 +46,30 @@ void fillPlanes(const RangeMap& map, const CellIndices& cells, Planes* planes) {
 // vectors; returns their number. Each row is computed in whole vectors and
 // stored at its dense offset: the lanes past the row's end are overwritten by
 // the next row (or the padding), so no lane needs a mask.
-std::size_t windowDistances(const Planes& planes, int cols, const Point3f& q, int r0, int r1,
-                            int c0, int c1, std::vector<float>* out) {
-    constexpr int kW = lanes::kWidth;
+template <int kW>
+PICKCELL_SEARCH_INLINE std::size_t windowDistances(const Planes& planes, int cols, const Point3f& q,
+                                                   int r0, int r1, int c0, int c1,
+                                                   std::vector<float>* out) {
+    using Lanes = lanes::Lanes<kW>;
     const int width = c1 - c0 + 1, blocks = (width + kW - 1) / kW;
     const std::size_t cells = static_cast<std::size_t>(r1 - r0 + 1) * width;
     const std::size_t n = (cells + kW - 1) / kW;
     if (out->size() < cells + 2 * kW) out->resize(cells + 2 * kW);
-    const Lanes qx = lanes::splat(q.x), qy = lanes::splat(q.y), qz = lanes::splat(q.z);
+    const Lanes qx = lanes::splat<kW>(q.x), qy = lanes::splat<kW>(q.y), qz = lanes::splat<kW>(q.z);
+    // The planes' data pointers in registers: the stores (memcpy) may alias
+    // anything, so reading them through the vectors reloaded them every block.
+    const float *px = planes.x.data(), *py = planes.y.data(), *pz = planes.z.data();
     float* d = out->data();
     for (int r = r0; r <= r1; ++r, d += width) {
         const std::size_t row = static_cast<std::size_t>(r) * cols + c0;
         for (int b = 0; b < blocks; ++b) {
             const std::size_t at = row + static_cast<std::size_t>(b) * kW;
-            const Lanes dx = lanes::load(&planes.x[at]) - qx, dy = lanes::load(&planes.y[at]) - qy,
-                        dz = lanes::load(&planes.z[at]) - qz;
-            lanes::store(d + b * kW, dx * dx + dy * dy + dz * dz);
+            const Lanes dx = lanes::load<kW>(px + at) - qx, dy = lanes::load<kW>(py + at) - qy,
+                        dz = lanes::load<kW>(pz + at) - qz;
+            lanes::store<kW>(d + b * kW, dx * dx + dy * dy + dz * dz);
         }
     }
-    std::fill(out->begin() + cells, out->begin() + n * kW,
-              std::numeric_limits<float>::quiet_NaN());
+    std::fill(out->begin() + cells, out->begin() + n * kW, std::numeric_limits<float>::quiet_NaN());
     return n;
 }
 
@@ -83,14 +87,16 @@ std::size_t windowDistances(const Planes& planes, int cols, const Point3f& q, in
 // (k+1)-th distance t >= the true one, so the window whose bounds reach t is
 // provably enough. With fewer points the binding axis doubles. Each cell starts
 // with the window its predecessor's t needed (neighbours agree).
+// W: lanes per vector; the result is the same for 4 and 8 (lanes.h).
+template <int W>
 class WindowSearch {
   public:
-    WindowSearch(const RangeMap& map, const Planes& planes, const GridBounds& bounds,
-                 std::size_t k, float limit)
+    WindowSearch(const RangeMap& map, const Planes& planes, const GridBounds& bounds, std::size_t k,
+                 float limit)
         : map_(map), planes_(planes), bounds_(bounds), k1_(k + 1), limit_(limit) {}
 
     // d_mean of the cell, +inf if fewer than k other cells lie within the limit.
-    float meanDistance(CellIndex self) {
+    PICKCELL_SEARCH_INLINE float meanDistance(CellIndex self) {
         const int rows = map_.rows(), cols = map_.cols();
         const int r = map_.rowOf(self), c = map_.colOf(self);
         const Point3f q = map_[self];
@@ -101,22 +107,24 @@ class WindowSearch {
             const int r0 = std::max(0, r - wr_), r1 = std::min(rows - 1, r + wr_);
             const int c0 = std::max(0, c - wc_), c1 = std::min(cols - 1, c + wc_);
             candidates += static_cast<long long>(r1 - r0 + 1) * (c1 - c0 + 1);
-            const std::size_t n = windowDistances(planes_, cols, q, r0, r1, c0, c1, &d_);
+            const std::size_t n = windowDistances<W>(planes_, cols, q, r0, r1, c0, c1, &d_);
             const float* d = d_.data();
-            if (scratch_.size() < n * lanes::kWidth) scratch_.resize(n * lanes::kWidth);
-            const lanes::Survey around = lanes::survey(d, n, reach2, std::min(split2_, reach2));
+            if (scratch_.size() < n * W) scratch_.resize(n * W);
+            const lanes::Survey around = lanes::survey<W>(d, n, reach2, std::min(split2_, reach2));
             if (around.within_reach >= k1_) {
-                const lanes::Kth t = lanes::kthSmallest(d, n, k1_, around, kSteps, scratch_.data());
+                const lanes::Kth t =
+                    lanes::kthSmallest<W>(d, n, k1_, around, kSteps, scratch_.data());
                 // The k + 1 smallest: those below t and t as often as needed.
-                const double sum = lanes::rootSumBelow(d, n, t.value) +
+                const double sum = lanes::rootSumBelow<W>(d, n, t.value) +
                                    static_cast<double>(k1_ - t.below) * std::sqrt(t.value);
                 sizeWindow(r, c, q, t.value);
                 split2_ = t.value;
                 return static_cast<float>(sum / static_cast<double>(k1_ - 1));
             }
-            const lanes::Survey beyond = lanes::survey(d, n, limit2, reach2);
+            const lanes::Survey beyond = lanes::survey<W>(d, n, limit2, reach2);
             if (beyond.within_reach >= k1_) {
-                const lanes::Kth t = lanes::kthSmallest(d, n, k1_, beyond, kSteps, scratch_.data());
+                const lanes::Kth t =
+                    lanes::kthSmallest<W>(d, n, k1_, beyond, kSteps, scratch_.data());
                 wc_ = std::max(wc_, radius(bounds_.x, c, q.x, t.value, wc_));
                 wr_ = std::max(wr_, radius(bounds_.y, r, q.y, t.value, wr_));
                 continue;
@@ -178,11 +186,58 @@ class WindowSearch {
     std::vector<float> scratch_;
 };
 
+// One chunk of cells with W lanes: d_mean[n] for n in [begin, end), returns
+// the window cells visited. The search is inlined here, so each width's
+// instance is compiled with the instructions of its function's target.
+template <int W>
+PICKCELL_SEARCH_INLINE long long searchChunk(const RangeMap& map, const Planes& planes,
+                                             const GridBounds& bounds, const CellIndices& cells,
+                                             std::size_t begin, std::size_t end, int neighbours,
+                                             float limit, float* d_mean) {
+    WindowSearch<W> search(map, planes, bounds, static_cast<std::size_t>(neighbours), limit);
+    for (std::size_t n = begin; n < end; ++n) d_mean[n] = search.meanDistance(cells[n]);
+    return search.candidates;
+}
+
+long long searchChunk4(const RangeMap& map, const Planes& planes, const GridBounds& bounds,
+                       const CellIndices& cells, std::size_t begin, std::size_t end, int neighbours,
+                       float limit, float* d_mean) {
+    return searchChunk<4>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// AVX2: five 8-lane vectors per window instead of nine 4-lane ones (the
+// default x86-64 target has SSE only). Called only where the CPU has AVX2.
+__attribute__((target("avx2"))) long long searchChunk8(const RangeMap& map, const Planes& planes,
+                                                       const GridBounds& bounds,
+                                                       const CellIndices& cells, std::size_t begin,
+                                                       std::size_t end, int neighbours, float limit,
+                                                       float* d_mean) {
+    return searchChunk<8>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
+}
+bool cpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+#else
+// Elsewhere (ARM: NEON has 4 lanes) the 8-lane search is never chosen.
+long long searchChunk8(const RangeMap& map, const Planes& planes, const GridBounds& bounds,
+                       const CellIndices& cells, std::size_t begin, std::size_t end, int neighbours,
+                       float limit, float* d_mean) {
+    return searchChunk<8>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
+}
+bool cpuHasAvx2() { return false; }
+#endif
+
 }  // namespace
 
+int neighbourSearchLanes(int requested) {
+    if (requested == 4) return 4;
+    return cpuHasAvx2() ? 8 : 4;
+}
+
 NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
-                                          int neighbours, double max_search_mm, int threads) {
+                                          int neighbours, double max_search_mm, int threads,
+                                          int lanes) {
     NeighbourDistances out;
+    out.lanes = neighbourSearchLanes(lanes);
     thread_local Planes planes_buffer;  // core/scratch.h
     fillPlanes(map, cells, &planes_buffer);
     // A reference: the workers' lambdas would name their own thread's buffer.
@@ -194,13 +249,12 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     constexpr std::size_t kChunk = 4096;
     const std::size_t chunks = (cells.size() + kChunk - 1) / kChunk;
     std::vector<long long> chunk_candidates(chunks, 0);
+    auto search = out.lanes == 8 ? searchChunk8 : searchChunk4;
+    const float limit = static_cast<float>(max_search_mm);
     auto runChunk = [&](std::size_t chunk) {
-        WindowSearch search(map, planes, bounds, static_cast<std::size_t>(neighbours),
-                            static_cast<float>(max_search_mm));
         const std::size_t end = std::min(cells.size(), (chunk + 1) * kChunk);
-        for (std::size_t n = chunk * kChunk; n < end; ++n)
-            out.d_mean[n] = search.meanDistance(cells[n]);
-        chunk_candidates[chunk] = search.candidates;
+        chunk_candidates[chunk] = search(map, planes, bounds, cells, chunk * kChunk, end,
+                                         neighbours, limit, out.d_mean.data());
     };
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     arena.execute(
@@ -208,8 +262,8 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     for (long long n : chunk_candidates) out.candidates += n;
     for (float d : out.d_mean) out.isolated += std::isinf(d) ? 1 : 0;
     out.ok = true;
-    out.message =
-        std::to_string(cells.size()) + " points, " + std::to_string(out.isolated) + " isolated";
+    out.message = std::to_string(cells.size()) + " points, " + std::to_string(out.isolated) +
+                  " isolated, " + std::to_string(out.lanes) + "-lane search";
     return out;
 }
 

@@ -22,14 +22,21 @@ struct NeighbourDistances {
     std::vector<float> d_mean;
     int isolated = 0;
     long long candidates = 0;  // distances evaluated (cost measure)
+    int lanes = 0;             // float lanes per vector of the search that ran (4 or 8)
 };
 
 // Exact k-NN on the grid: candidates come from a window around the cell that is
 // widened until the k-th distance found is <= the lower bound for every cell
 // outside it (grid_bounds.h), or the bound exceeds max_search_mm. On `threads`
-// workers (0 = all cores); the result does not depend on their number.
+// workers (0 = all cores); the result does not depend on their number, nor on
+// `lanes`: 0 = the widest vectors this CPU has (8 with AVX2, else 4), 4 = the
+// SSE baseline (lanes.h).
 NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices& cells,
-                                          int neighbours, double max_search_mm, int threads = 1);
+                                          int neighbours, double max_search_mm, int threads = 1,
+                                          int lanes = 0);
+
+// The lanes meanNeighbourDistances uses when asked for `requested` (0 or 4).
+int neighbourSearchLanes(int requested = 0);
 
 struct DistanceStats {
     bool ok = false;

@@ -17,6 +17,7 @@
 #include "core/cloud_io.h"
 #include "segmentation/clustering.h"
 #include "segmentation/segment.h"
+#include "segmentation/statistical_filter.h"
 #include "synthetic_scene.h"
 
 namespace pickcell {
@@ -133,6 +134,28 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonRe
         "| paper (fixed reference, %d object points here vs ~110 000) | %.0f | - | %.1fx |\n",
         res.counts.object_cells, 2000.0, 2000.0 / total);
 
+    // The filter's k-NN search on the widest lanes this CPU has against the
+    // SSE baseline (4 lanes) on the same object points: same d_mean, bit for bit.
+    NeighbourDistances wide, sse;
+    double wide_cpu = 0, sse_cpu = 0;
+    const double wide_ms = medianMs(
+        runs,
+        [&] {
+            wide = meanNeighbourDistances(scan, objects.object_cells, params.filter.neighbours,
+                                          params.filter.max_search_mm, 1);
+        },
+        &wide_cpu);
+    const double sse_ms = medianMs(
+        runs,
+        [&] {
+            sse = meanNeighbourDistances(scan, objects.object_cells, params.filter.neighbours,
+                                         params.filter.max_search_mm, 1, 4);
+        },
+        &sse_cpu);
+    std::printf("  k-NN search: %d lanes %.2f ms, 4 lanes (SSE) %.2f ms (%.2fx), d_mean %s\n",
+                wide.lanes, wide_ms, sse_ms, sse_ms / wide_ms,
+                wide.d_mean == sse.d_mean ? "identical" : "DIFFERENT");
+
     const bench::json input = {{"rows", scan.rows()},
                                {"cols", scan.cols()},
                                {"object_points", res.counts.object_cells},
@@ -142,6 +165,10 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonRe
                                       {"selected", res.counts.selected},
                                       {"true_parts", spec.parts}});
     ours["runs"] = runs;
+    ours["knn_search"] = {{"lanes", wide.lanes},
+                          {"median_ms", wide_ms},
+                          {"sse_median_ms", sse_ms},
+                          {"identical_to_sse", wide.d_mean == sse.d_mean}};
     bench::json peer = bench::method(
         "PCL StatisticalOutlierRemoval + EuclideanClusterExtraction", pcl_sor + pcl_ece,
         sor_cpu + ece_cpu, {{"clusters", pcl_clusters.size()}, {"true_parts", spec.parts}});

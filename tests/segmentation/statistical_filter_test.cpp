@@ -65,6 +65,35 @@ TEST_P(KnnTest, MatchesBruteForce) {
     EXPECT_EQ(nd.isolated, isolated);
     // The windows stay local: a bounded number of candidates per point for a given k.
     EXPECT_LT(nd.candidates, static_cast<long long>(cells.size()) * (6 * k + 60));
+    // The SSE search (4 lanes) gives the same, bit for bit, as the widest this
+    // CPU has (8 with AVX2): same windows, exact order statistics, exact sums.
+    const NeighbourDistances sse = meanNeighbourDistances(map, cells, k, max_search, 1, 4);
+    ASSERT_TRUE(sse.ok);
+    EXPECT_EQ(sse.lanes, 4);
+    EXPECT_EQ(sse.d_mean, nd.d_mean);
+    EXPECT_EQ(sse.candidates, nd.candidates);
+}
+
+// Where the CPU has AVX2 the search runs on 8 lanes, and on a map of several
+// chunks (windows widened, far guesses rescaled, selections falling back)
+// gives what the 4-lane search gives, bit for bit.
+TEST(Knn, EightLanesWhereAvailableSameAsFour) {
+    if (neighbourSearchLanes() != 8) GTEST_SKIP() << "this CPU has no AVX2: only 4 lanes run";
+    test::RandomGridSpec spec;
+    spec.rows = 150, spec.cols = 200;
+    spec.blobs = 40;
+    spec.seed = 11;
+    spec.hole_ratio = 0.2;
+    const RangeMap map = test::randomGrid(spec);
+    const CellIndices cells = validCells(map);
+    const NeighbourDistances eight = meanNeighbourDistances(map, cells, 20, 5.0, 1);
+    const NeighbourDistances four = meanNeighbourDistances(map, cells, 20, 5.0, 1, 4);
+    ASSERT_TRUE(eight.ok && four.ok);
+    EXPECT_EQ(eight.lanes, 8);
+    EXPECT_EQ(four.lanes, 4);
+    EXPECT_EQ(eight.d_mean, four.d_mean);
+    EXPECT_EQ(eight.candidates, four.candidates);
+    EXPECT_EQ(eight.isolated, four.isolated);
 }
 
 // Fewer cells than k + 1 and no search limit: every cell is isolated (the
