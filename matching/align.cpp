@@ -22,10 +22,9 @@ double quickScore(const std::vector<Eigen::Vector3d>& a, const ClusterView& v,
     double sum = 0.0;
     for (const Eigen::Vector3d& x : a) {
         const Eigen::Vector3d p = R * x + pose.t;
-        const Eigen::Vector2d uv = v.projection.project(p);
-        if (!uv.allFinite()) continue;
-        const int w = v.windowIndex(static_cast<int>(std::floor(uv.y() + 0.5)),
-                                    static_cast<int>(std::floor(uv.x() + 0.5)));
+        int row, col;
+        if (!v.projection.cell(p, &row, &col)) continue;
+        const int w = v.windowIndex(row, col);
         if (w < 0 || !v.valid(w)) continue;
         sum += 1.0 / (1.0 + std::pow((p.z() - v.points[w].z()) / sigma, 2));
     }

@@ -4,6 +4,7 @@
 // 3D into the grid and, for every window cell, the nearest cluster cell.
 // Built once per cluster and shared (read-only) by every template.
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "core/range_map.h"
@@ -26,6 +27,17 @@ struct GridProjection {
         const double u = pinhole ? p.x() / p.z() : p.x();
         const double v = pinhole ? p.y() / p.z() : p.y();
         return {ax * u + bx, ay * v + by};
+    }
+    // The scene cell p projects into, rounded to the nearest: false if there
+    // is none (a NaN, or more than 1e7 cells off: a pose far off, whose int
+    // conversion would overflow). floor(x + 0.5): std::lround is a library
+    // call and showed in the profile.
+    bool cell(const Eigen::Vector3d& p, int* row, int* col) const {
+        const Eigen::Vector2d uv = project(p);
+        if (!(std::abs(uv.x()) <= 1e7 && std::abs(uv.y()) <= 1e7)) return false;  // NaN too
+        *col = static_cast<int>(std::floor(uv.x() + 0.5));
+        *row = static_cast<int>(std::floor(uv.y() + 0.5));
+        return true;
     }
     // +1 if a larger z is nearer the sensor (scanner above the plate), -1 for a camera.
     double towardSensor() const { return pinhole ? -1.0 : 1.0; }

@@ -190,13 +190,10 @@ FootprintTop templateTop(const RangeMap& scene, const GridProjection& proj,
     heights.clear();
     for (const Eigen::Vector3f& q : template_points) {
         const Eigen::Vector3d p = T_world_part * q.cast<double>();
-        const Eigen::Vector2d uv = proj.project(p);
-        if (!uv.allFinite() || std::abs(uv.x()) > 1e7 || std::abs(uv.y()) > 1e7) continue;
-        // floor(x + 0.5): std::lround is a library call (as in icp.cpp).
-        const long col = static_cast<long>(std::floor(uv.x() + 0.5)),
-                   row = static_cast<long>(std::floor(uv.y() + 0.5));
+        int row, col;
+        if (!proj.cell(p, &row, &col)) continue;
         if (row < 0 || col < 0 || row >= scene.rows() || col >= scene.cols()) continue;
-        heights.emplace_back(scene.index(static_cast<int>(row), static_cast<int>(col)), up * p.z());
+        heights.emplace_back(scene.index(row, col), up * p.z());
     }
     return FootprintTop(scene.cols(), heights);
 }

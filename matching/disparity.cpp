@@ -146,10 +146,8 @@ DisparityMap computeDisparity(const std::vector<Eigen::Vector3f>& template_point
     proj.reserve(template_points.size());
     for (const Eigen::Vector3f& p : template_points) {
         const Eigen::Vector3d q = T_world_part * p.cast<double>();
-        const Eigen::Vector2d uv = cluster.projection.project(q);
-        if (!uv.allFinite() || std::abs(uv.x()) > 1e7 || std::abs(uv.y()) > 1e7) continue;
-        const int r = static_cast<int>(std::floor(uv.y() + 0.5)),
-                  c = static_cast<int>(std::floor(uv.x() + 0.5));
+        int r, c;
+        if (!cluster.projection.cell(q, &r, &c)) continue;
         proj.push_back({r, c, static_cast<float>(q.z())});
         grow(r, c);
     }

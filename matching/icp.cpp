@@ -54,11 +54,9 @@ bool acrossStep(const ClusterView& v, const Eigen::Vector3d& p, int rc, int cc, 
 
 bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, bool outline_point,
              Correspondence& c, bool& on_surface) {
-    const Eigen::Vector2d uv = v.projection.project(p);
-    if (!uv.allFinite()) return false;
-    // floor(x + 0.5): std::lround is a library call and showed in the profile.
-    const int col = static_cast<int>(std::floor(uv.x() + 0.5)) - v.col0;
-    const int row = static_cast<int>(std::floor(uv.y() + 0.5)) - v.row0;
+    int row, col;
+    if (!v.projection.cell(p, &row, &col)) return false;
+    row -= v.row0, col -= v.col0;
     const int rc = std::clamp(row, 0, v.rows - 1), cc = std::clamp(col, 0, v.cols - 1);
     const int centre = rc * v.cols + cc;
     if (rc == row && cc == col && v.valid(centre)) {
