@@ -116,10 +116,15 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
         else
             selected_pieces[p] += 2;  // a fragment or a merge: never "exactly one"
     }
+    auto restOf = [&](std::size_t p) -> RestGroup& {
+        return truth.parts[p].occludes.empty() ? s.on_plate : s.on_parts;
+    };
     s.found.assign(n_parts, 0);
     for (std::size_t p = 0; p < n_parts; ++p) {
         s.found[p] = truth.parts[p].pickable && selected_pieces[p] == 1 && pieces[p] == 1;
         s.pickable_found += s.found[p];
+        restOf(p).pickable += truth.parts[p].pickable ? 1 : 0;
+        restOf(p).found += s.found[p];
     }
 
     // Identification of every matched (selected) cluster.
@@ -128,12 +133,19 @@ SceneScore scoreCycle(const CycleOutcome& outcome, const sim::GroundTruth& truth
         const std::size_t k = static_cast<std::size_t>(outcome.selected[m]);
         if (clusters[k].joined_into >= 0) continue;  // a piece, counted in its part's cluster
         const int part = cluster_part[k];
+        const bool right = cm.assigned && part >= 0 &&
+                           truth.parts[static_cast<std::size_t>(part)].name == cm.pick.part;
         if (!cm.assigned)
             ++s.unassigned;
-        else if (part >= 0 && truth.parts[static_cast<std::size_t>(part)].name == cm.pick.part)
+        else if (right)
             ++s.identified;
         else
             ++s.misidentified;
+        if (part >= 0) {
+            RestGroup& g = restOf(static_cast<std::size_t>(part));
+            ++g.selected;
+            g.identified += right ? 1 : 0;
+        }
     }
 
     for (const JudgedPick& c : judgePicks(outcome, truth, params)) {
@@ -167,6 +179,11 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
     int pickable = 0, found = 0, selected = 0, covered = 0, identified = 0, misidentified = 0,
         unassigned = 0, over = 0, under = 0, picks = 0, failed = 0, joined = 0, reviewed = 0,
         first_right = 0, first_false = 0;
+    RestGroup on_plate, on_parts;
+    auto add = [](RestGroup& sum, const RestGroup& g) {
+        sum.pickable += g.pickable, sum.found += g.found;
+        sum.selected += g.selected, sum.identified += g.identified;
+    };
     std::vector<double> err_mm, err_deg, cycle;
     std::map<std::string, std::vector<double>> stages;
     nlohmann::json false_list = nlohmann::json::array();
@@ -184,6 +201,8 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
         joined += s.joined_fragments;
         reviewed += s.reviewed;
         picks += s.picks;
+        add(on_plate, s.on_plate);
+        add(on_parts, s.on_parts);
         first_right += s.first_pick_right ? 1 : 0;
         first_false += s.first_pick_false ? 1 : 0;
         failed += s.cycle_ok ? 0 : 1;
@@ -210,6 +229,14 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
                              {"picks", s.picks},
                              {"false_picks", s.false_picks.size()}});
     }
+    auto restJson = [](const RestGroup& g) {
+        return nlohmann::json{{"pickable_parts", g.pickable},
+                              {"pickable_found", g.found},
+                              {"pickable_found_rate", ratio(g.found, g.pickable)},
+                              {"selected_clusters", g.selected},
+                              {"identified", g.identified},
+                              {"identification_rate", ratio(g.identified, g.selected)}};
+    };
     nlohmann::json stage_ms = nlohmann::json::object();
     for (const auto& [stage, v] : stages) stage_ms[stage] = spreadJson(spread(v), false);
     return {{"scenes", scenes.size()},
@@ -227,6 +254,7 @@ nlohmann::json summaryJson(const std::vector<SceneScore>& scenes) {
             {"misidentified", misidentified},
             {"identification_rate", ratio(identified, selected)},
             {"unassigned", unassigned},
+            {"by_rest", {{"on_plate", restJson(on_plate)}, {"on_parts", restJson(on_parts)}}},
             {"picks", picks},
             {"false_picks", false_list.size()},
             {"false_pick_list", false_list},
@@ -273,6 +301,18 @@ std::string summaryTable(const std::vector<SceneScore>& scenes) {
                                             std::to_string(j["misidentified"].get<int>()) + " / " +
                                             std::to_string(j["unassigned"].get<int>()));
     row("identification rate", num(100.0 * j["identification_rate"].get<double>(), "%.1f") + " %");
+    out += "by how the part lies (on the plate / on other parts)\n";
+    auto share = [&](const nlohmann::json& g, const char* n, const char* d, const char* rate) {
+        return std::to_string(g[n].get<int>()) + " of " + std::to_string(g[d].get<int>()) + " (" +
+               num(100.0 * g[rate].get<double>(), "%.1f") + " %)";
+    };
+    const nlohmann::json& plate = j["by_rest"]["on_plate"];
+    const nlohmann::json& parts = j["by_rest"]["on_parts"];
+    row("found", share(plate, "pickable_found", "pickable_parts", "pickable_found_rate") + " / " +
+                     share(parts, "pickable_found", "pickable_parts", "pickable_found_rate"));
+    row("identified", share(plate, "identified", "selected_clusters", "identification_rate") +
+                          " / " +
+                          share(parts, "identified", "selected_clusters", "identification_rate"));
     out += "pose (picks of correctly identified clusters)\n";
     row("translation error, mm", spreadText(j["pose_error_mm"], "%.3f"));
     row("rotation error, deg", spreadText(j["pose_error_deg"], "%.3f"));

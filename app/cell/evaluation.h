@@ -39,6 +39,15 @@ struct JudgedPick {
 std::vector<JudgedPick> judgePicks(const CycleOutcome& outcome, const sim::GroundTruth& truth,
                                    const EvaluationParams& params);
 
+// The parts of one way of lying: on the plate, or on other parts (the part
+// lies over another somewhere: sim::PartTruth::occludes).
+struct RestGroup {
+    int pickable = 0;    // pickable parts
+    int found = 0;       // ... found as exactly one selected cluster
+    int selected = 0;    // selected clusters whose (majority) part lies this way
+    int identified = 0;  // ... matched as their true part
+};
+
 struct SceneScore {
     uint64_t seed = 0;
     bool cycle_ok = false;
@@ -60,6 +69,7 @@ struct SceneScore {
     // The first pick (the robot's next part; a cell that picks one part per
     // scan takes only this one): right, false, or neither when there is none.
     bool first_pick_right = false, first_pick_false = false;
+    RestGroup on_plate, on_parts;       // the figures above split by how the part lies
     std::vector<uint8_t> found;         // per part: pickable and found (pickable_found counts them)
     std::vector<double> pose_error_mm;  // per pick of a correctly identified cluster
     std::vector<double> pose_error_deg;  // (symmetry-aware)

@@ -106,6 +106,31 @@ TEST(Evaluation, CountsEveryMetricOfABuiltScene) {
     EXPECT_FALSE(s.first_pick_right);
 }
 
+// Split by how a part lies: the disc lies on the pin (it occludes it), the
+// others on the plate.
+TEST(Evaluation, SplitsTheRatesByHowThePartLies) {
+    BuiltScene b;
+    b.truth.parts[3].occludes = {1};
+    const SceneScore s = scoreCycle(b.outcome, b.truth, EvaluationParams{});
+    // On the plate: washer (found), box (two pieces), pin (covered: not pickable).
+    EXPECT_EQ(s.on_plate.pickable, 2);
+    EXPECT_EQ(s.on_plate.found, 1);
+    EXPECT_EQ(s.on_plate.selected, 3);    // washer, pin, the box's selected half
+    EXPECT_EQ(s.on_plate.identified, 2);  // the box half was matched as a disc
+    EXPECT_EQ(s.on_parts.pickable, 1);
+    EXPECT_EQ(s.on_parts.found, 1);
+    EXPECT_EQ(s.on_parts.selected, 1);
+    EXPECT_EQ(s.on_parts.identified, 1);
+    const nlohmann::json j = summaryJson({s, s});
+    const nlohmann::json& plate = j["by_rest"]["on_plate"];
+    EXPECT_EQ(plate["pickable_parts"], 4);
+    EXPECT_EQ(plate["pickable_found"], 2);
+    EXPECT_DOUBLE_EQ(plate["pickable_found_rate"].get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(plate["identification_rate"].get<double>(), 4.0 / 6.0);
+    EXPECT_EQ(j["by_rest"]["on_parts"]["identified"], 2);
+    EXPECT_NE(summaryTable({s}).find("1 of 2 (50.0 %) / 1 of 1 (100.0 %)"), std::string::npos);
+}
+
 TEST(Evaluation, AGoodPoseWithinTheBoundsIsNoFalsePick) {
     BuiltScene b;
     b.outcome.T_world_model[0].translation().x() = 0.9;  // 0.9 mm: within 1 mm
