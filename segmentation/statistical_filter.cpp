@@ -205,6 +205,9 @@ long long searchChunk4(const RangeMap& map, const Planes& planes, const GridBoun
     return searchChunk<4>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
 }
 
+using SearchChunk = long long (*)(const RangeMap&, const Planes&, const GridBounds&,
+                                  const CellIndices&, std::size_t, std::size_t, int, float, float*);
+
 #if defined(__x86_64__) && defined(__GNUC__)
 // AVX2: five 8-lane vectors per window instead of nine 4-lane ones (the
 // default x86-64 target has SSE only). Called only where the CPU has AVX2.
@@ -216,14 +219,11 @@ __attribute__((target("avx2"))) long long searchChunk8(const RangeMap& map, cons
     return searchChunk<8>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
 }
 bool cpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+SearchChunk searchOf(int lanes) { return lanes == 8 ? searchChunk8 : searchChunk4; }
 #else
-// Elsewhere (ARM: NEON has 4 lanes) the 8-lane search is never chosen.
-long long searchChunk8(const RangeMap& map, const Planes& planes, const GridBounds& bounds,
-                       const CellIndices& cells, std::size_t begin, std::size_t end, int neighbours,
-                       float limit, float* d_mean) {
-    return searchChunk<8>(map, planes, bounds, cells, begin, end, neighbours, limit, d_mean);
-}
+// Elsewhere (ARM: NEON has 4 lanes) only the 4-lane search runs.
 bool cpuHasAvx2() { return false; }
+SearchChunk searchOf(int) { return searchChunk4; }
 #endif
 
 }  // namespace
@@ -249,7 +249,7 @@ NeighbourDistances meanNeighbourDistances(const RangeMap& map, const CellIndices
     constexpr std::size_t kChunk = 4096;
     const std::size_t chunks = (cells.size() + kChunk - 1) / kChunk;
     std::vector<long long> chunk_candidates(chunks, 0);
-    auto search = out.lanes == 8 ? searchChunk8 : searchChunk4;
+    const SearchChunk search = searchOf(out.lanes);
     const float limit = static_cast<float>(max_search_mm);
     auto runChunk = [&](std::size_t chunk) {
         const std::size_t end = std::min(cells.size(), (chunk + 1) * kChunk);
