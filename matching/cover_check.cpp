@@ -5,6 +5,8 @@
 #include <optional>
 #include <unordered_map>
 
+#include "core/scratch.h"
+
 namespace pickcell {
 namespace {
 
@@ -87,7 +89,12 @@ ExtremeGrid extremeWithin(const RangeMap& scene, const FootprintTop& top, int k,
     g.cols = g.box.c1 - g.box.c0 + 1;
     const int rows = g.box.r1 - g.box.r0 + 1, cols = g.cols;
     auto slot = [cols](int r, int c) { return static_cast<std::size_t>(r) * cols + c; };
-    std::vector<double> at(static_cast<std::size_t>(rows) * cols, none), along_row(at.size());
+    // The two working rasters are reused between calls (core/scratch.h): a
+    // footprint's box is hundreds of kB, fresh pages every call.
+    const std::size_t n = static_cast<std::size_t>(rows) * cols;
+    thread_local std::vector<double> at_buffer, along_row_buffer;
+    std::vector<double>& at = scratch(at_buffer, n, none);
+    std::vector<double>& along_row = scratch(along_row_buffer, n, none);
     for (const auto& [i, h] : top)
         at[slot(scene.rowOf(i) - g.box.r0, scene.colOf(i) - g.box.c0)] = h;
     for (int r = 0; r < rows; ++r)
