@@ -62,16 +62,18 @@ bool partner(const ClusterView& v, const Eigen::Vector3d& p, double gate, bool o
     if (rc == row && cc == col && v.valid(centre)) {
         // The projected cell itself (projective association): a search for the
         // closest cell of the 3 x 3 window would let a point slide one cell over
-        // a step without any pull, a dead zone of one cell at every step.
-        double best = std::numeric_limits<double>::infinity();
+        // a step without any pull, a dead zone of one cell at every step. Only
+        // a cell without a normal takes the closest one of its window instead.
         int best_i = std::isnan(v.normals[centre].x()) ? -1 : centre;
-        const int w = best_i < 0 ? 1 : 0;  // the window only if the cell has no normal
-        for (int r = std::max(0, rc - w); r <= std::min(v.rows - 1, rc + w); ++r) {
-            for (int k = std::max(0, cc - w); k <= std::min(v.cols - 1, cc + w); ++k) {
-                const int i = r * v.cols + k;
-                if (!v.valid(i) || std::isnan(v.normals[i].x())) continue;
-                const double d = (v.points[i].cast<double>() - p).squaredNorm();
-                if (d < best) best = d, best_i = i;
+        if (best_i < 0) {
+            double best = std::numeric_limits<double>::infinity();
+            for (int r = std::max(0, rc - 1); r <= std::min(v.rows - 1, rc + 1); ++r) {
+                for (int k = std::max(0, cc - 1); k <= std::min(v.cols - 1, cc + 1); ++k) {
+                    const int i = r * v.cols + k;
+                    if (!v.valid(i) || std::isnan(v.normals[i].x())) continue;
+                    const double d = (v.points[i].cast<double>() - p).squaredNorm();
+                    if (d < best) best = d, best_i = i;
+                }
             }
         }
         if (best_i >= 0) {
@@ -170,7 +172,7 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
         bool on_surface = false;
         if (!partner(cluster, p, gate_mm, i < n_outline, c, on_surface)) continue;
         const double e = c.u.dot(p - c.b);
-        if (on_surface) sum += 1.0 / (1.0 + (e * e) / (score_scale_mm * score_scale_mm));
+        if (score && on_surface) sum += 1.0 / (1.0 + (e * e) / (score_scale_mm * score_scale_mm));
         if (std::abs(e) > gate_mm) continue;
         c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));  // sqrt of the Cauchy weight
         ++accepted;
