@@ -33,17 +33,14 @@ bool innerCell(const RangeMap& scene, const FootprintTop& cells, CellIndex i) {
 
 // Extent of a footprint's cells, widened by `margin` cells on every side
 // (clipped to the map only if clip).
-struct CellRect {
-    int r0, r1, c0, c1;
-};
-CellRect extent(const RangeMap& scene, const FootprintTop& cells, int margin, bool clip) {
-    const CellBox box = cells.box();
-    CellRect b{scene.rows(), -1, scene.cols(), -1};
-    if (!box.empty()) b = {box.row_min, box.row_max, box.col_min, box.col_max};
-    b.r0 -= margin, b.r1 += margin, b.c0 -= margin, b.c1 += margin;
+CellBox extent(const RangeMap& scene, const FootprintTop& cells, int margin, bool clip) {
+    CellBox b = cells.box();
+    if (b.empty()) b = {scene.rows(), -1, scene.cols(), -1};
+    b = {b.row_min - margin, b.row_max + margin, b.col_min - margin, b.col_max + margin};
     if (clip) {
-        b.r0 = std::max(0, b.r0), b.c0 = std::max(0, b.c0);
-        b.r1 = std::min(scene.rows() - 1, b.r1), b.c1 = std::min(scene.cols() - 1, b.c1);
+        b.row_min = std::max(0, b.row_min), b.col_min = std::max(0, b.col_min);
+        b.row_max = std::min(scene.rows() - 1, b.row_max);
+        b.col_max = std::min(scene.cols() - 1, b.col_max);
     }
     return b;
 }
@@ -70,14 +67,14 @@ bool explainedAt(const RangeMap& scene, const FootprintTop& top, double up, Cell
 // the max) of the heights within k cells (Chebyshev) of it, `none` where no
 // footprint cell is that close: a separable filter, along rows then columns.
 struct ExtremeGrid {
-    CellRect box;
+    CellBox box;
     int cols = 0;
     std::vector<double> value;
     bool contains(int row, int col) const {
-        return row >= box.r0 && row <= box.r1 && col >= box.c0 && col <= box.c1;
+        return row >= box.row_min && row <= box.row_max && col >= box.col_min && col <= box.col_max;
     }
     double at(int row, int col) const {
-        return value[static_cast<std::size_t>(row - box.r0) * cols + (col - box.c0)];
+        return value[static_cast<std::size_t>(row - box.row_min) * cols + (col - box.col_min)];
     }
 };
 
@@ -86,8 +83,8 @@ ExtremeGrid extremeWithin(const RangeMap& scene, const FootprintTop& top, int k,
                           Pick pick) {
     ExtremeGrid g;
     g.box = extent(scene, top, k, true);
-    g.cols = g.box.c1 - g.box.c0 + 1;
-    const int rows = g.box.r1 - g.box.r0 + 1, cols = g.cols;
+    g.cols = g.box.col_max - g.box.col_min + 1;
+    const int rows = g.box.row_max - g.box.row_min + 1, cols = g.cols;
     auto slot = [cols](int r, int c) { return static_cast<std::size_t>(r) * cols + c; };
     // The two working rasters are reused between calls (core/scratch.h): a
     // footprint's box is hundreds of kB, fresh pages every call.
@@ -96,7 +93,7 @@ ExtremeGrid extremeWithin(const RangeMap& scene, const FootprintTop& top, int k,
     std::vector<double>& at = scratch(at_buffer, n, none);
     std::vector<double>& along_row = scratch(along_row_buffer, n, none);
     for (const auto& [i, h] : top)
-        at[slot(scene.rowOf(i) - g.box.r0, scene.colOf(i) - g.box.c0)] = h;
+        at[slot(scene.rowOf(i) - g.box.row_min, scene.colOf(i) - g.box.col_min)] = h;
     for (int r = 0; r < rows; ++r)
         for (int c = 0; c < cols; ++c) {
             double m = none;
@@ -288,8 +285,8 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
     const ExtremeGrid lowest = extremeWithin(scene, outline, clearance_cells, kNone,
                                              [](double a, double b) { return std::min(a, b); });
     int crowded = 0;
-    for (int row = lowest.box.r0; row <= lowest.box.r1; ++row) {
-        for (int col = lowest.box.c0; col <= lowest.box.c1; ++col) {
+    for (int row = lowest.box.row_min; row <= lowest.box.row_max; ++row) {
+        for (int col = lowest.box.col_min; col <= lowest.box.col_max; ++col) {
             const double h = lowest.at(row, col);
             const Point3f& s = scene.at(row, col);
             if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
@@ -309,9 +306,10 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
         templateTop(scene, cluster.projection, outline_points, T_world_part);
     const TopNearby nearby(scene, outline);
     const int cols = scene.cols();
-    const CellRect window = extent(scene, outline, reach_cells, false);
+    const CellBox window = extent(scene, outline, reach_cells, false);
     auto inWindow = [&](int r, int c) {
-        return r >= window.r0 && r <= window.r1 && c >= window.c0 && c <= window.c1;
+        return r >= window.row_min && r <= window.row_max && c >= window.col_min &&
+               c <= window.col_max;
     };
     // Flood each dark region from the part's unseen inner cells; the region's
     // reference height is the lowest top of the part where it enters it.

@@ -14,7 +14,7 @@
 // The same prediction is compared with what the sensor saw below it (a
 // surface seen farther than the prediction: the part cannot be there) and
 // with what it did not see at all (no data: something may hide there);
-// matching/match.cpp turns the counts into decisions.
+// matching/gates.h turns the counts into decisions.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdint>
