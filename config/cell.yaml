@@ -140,6 +140,8 @@ matching:
   max_covered_cells: 2
   # an aligned template the sensor saw through in more of its footprint is no candidate ([0, 100] %)
   max_seen_through_percent: 2
+  # a winner whose cluster goes on past its outline at its height in more of the ring around it is not the part (100 = off) ([0, 100] %)
+  max_continued_percent: 15
   # a part the sensor saw nothing of in more of its aligned footprint may be covered: no pick ([0, 100] %)
   max_unseen_percent: 20
   # which picks need no higher surface within clearance_cells of their outline: all, or only the joined and reviewed ones (overruled) (all | overruled)

@@ -29,6 +29,12 @@ struct PreparedTemplate {
     double min_overlap_percent = 70.0;  // the template's OF threshold
     double max_error_mm = 1.0;          // the template's EF limit
     double footprint_mm2 = 0.0;         // area of its organised cells (0: unknown, no map grid)
+
+    // The points the gates take for the part's whole top: its model
+    // silhouette if the template has one, else its scanned points.
+    const std::vector<Eigen::Vector3f>& outline() const {
+        return silhouette.empty() ? points : silhouette;
+    }
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 

@@ -365,4 +365,33 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
     return dark_contact;
 }
 
+int continuedCells(const RangeMap& scene, const ClusterView& cluster,
+                   const std::vector<Eigen::Vector3f>& outline_points,
+                   const Eigen::Isometry3d& T_world_part, double margin_mm, int* ring_cells) {
+    const double up = cluster.projection.towardSensor();
+    const FootprintTop outline =
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
+    if (outline.empty()) return 0;
+    // The ring 2-3 cells out: beyond the footprint's sampling holes (a hole
+    // has footprint cells next to it), close enough that the part's edge top
+    // is the reference.
+    constexpr double kNone = -std::numeric_limits<double>::infinity();
+    auto higher = [](double a, double b) { return std::max(a, b); };
+    const ExtremeGrid near1 = extremeWithin(scene, outline, 1, kNone, higher);
+    const ExtremeGrid near3 = extremeWithin(scene, outline, 3, kNone, higher);
+    int continued = 0, ring = 0;
+    for (int row = near3.box.row_min; row <= near3.box.row_max; ++row) {
+        for (int col = near3.box.col_min; col <= near3.box.col_max; ++col) {
+            const double edge = near3.at(row, col);
+            if (edge == kNone || (near1.contains(row, col) && near1.at(row, col) != kNone)) continue;
+            ++ring;
+            const int w = cluster.windowIndex(row, col);
+            if (w < 0 || !cluster.valid(w)) continue;
+            if (std::abs(up * scene.at(row, col).z - edge) <= margin_mm) ++continued;
+        }
+    }
+    if (ring_cells) *ring_cells = ring;
+    return continued;
+}
+
 }  // namespace pickcell

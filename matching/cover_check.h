@@ -140,4 +140,16 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
                      const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
                      const std::vector<uint8_t>* identified = nullptr);
 
+// Cells of the cluster in the ring 2-3 cells outside the aligned outline's
+// footprint (beyond its sampling holes, which have footprint cells next to
+// them) at the height of the outline's highest top within 3 cells (within
+// margin_mm): the surface goes on past the part's edge, so the cluster holds
+// more than this part there (another part's face the template fits a piece
+// of, or a neighbour touching it at the same height). ring_cells, if given,
+// gets the ring's size.
+int continuedCells(const RangeMap& scene, const ClusterView& cluster,
+                   const std::vector<Eigen::Vector3f>& outline_points,
+                   const Eigen::Isometry3d& T_world_part, double margin_mm,
+                   int* ring_cells = nullptr);
+
 }  // namespace pickcell

@@ -65,10 +65,6 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
     return -1;
 }
 
-const std::vector<Eigen::Vector3f>& outlineOf(const PreparedTemplate& p) {
-    return p.silhouette.empty() ? p.points : p.silhouette;
-}
-
 PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
                       const PreparedTemplate& p, const std::string& part,
                       const Eigen::Isometry3d& T_world_part, int cluster) {
@@ -76,7 +72,7 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
     m.cluster = cluster;
     m.part = part;
     m.centre = T_world_part * p.centroid;
-    m.top = templateTop(scene, projection, outlineOf(p), T_world_part);
+    m.top = templateTop(scene, projection, p.outline(), T_world_part);
     m.box = m.top.box();
     return m;
 }
@@ -120,7 +116,7 @@ std::string coverReason(const CoverCheck& cover, int hidden_piece, const Matchin
 std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                           ClusterMatch& m, const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
-    const std::vector<Eigen::Vector3f>& outline = outlineOf(p);
+    const std::vector<Eigen::Vector3f>& outline = p.outline();
     m.crowding_cells = crowdingCells(scene, view, outline, s.T_world_part, params.clearance_cells,
                                      params.cover_margin_mm);
     if (m.crowding_cells == 0) return "";
@@ -132,7 +128,7 @@ std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
                               const PreparedTemplate& p, ClusterMatch& m,
                               const MatchingParams& params) {
     const TemplateScore& s = m.scores[m.pick.template_index];
-    const std::vector<Eigen::Vector3f>& outline = outlineOf(p);
+    const std::vector<Eigen::Vector3f>& outline = p.outline();
     m.dark_contact_cells =
         darkContactCells(scene, view, outline, s.T_world_part, params.clear_shadow_reach_cells,
                          params.cover_margin_mm);

@@ -49,10 +49,6 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
                 const UnselectedClusters& unselected, const std::vector<CellBox>& unselected_box,
                 const std::vector<int>& own_fragments, const MatchingParams& params);
 
-// The points the gates take for the part's whole top: its model silhouette
-// if the template has one, else its scanned points.
-const std::vector<Eigen::Vector3f>& outlineOf(const PreparedTemplate& p);
-
 // An identified part's aligned model, its top per cell (modelOverCells).
 struct PosedModel {
     int cluster = -1;  // MatchResult::clusters index; -1: a reviewed unselected cluster

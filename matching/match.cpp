@@ -626,7 +626,7 @@ void ClusterMatcher::withholdInUnexplainedShadows() {
             if (!m.assigned || m.withheld()) return;
             const int t = m.pick.template_index;
             const int dark = darkContactCells(
-                scene_, views_[chosen_view_[c]], outlineOf(prepared_[t]), m.scores[t].T_world_part,
+                scene_, views_[chosen_view_[c]], prepared_[t].outline(), m.scores[t].T_world_part,
                 params_.clear_shadow_reach_cells, params_.cover_margin_mm, &identified);
             if (dark == 0) return;
             m.covered = true;

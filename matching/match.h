@@ -23,9 +23,16 @@ struct TemplateScore {
     bool converged = false;  // ... and met its tolerances
     bool candidate = false;  // in M: usable, OF >= its threshold and not contradicted
     // The sensor saw a surface farther than the aligned template over more
-    // than max_seen_through_percent of its footprint: the part cannot be there.
+    // than max_seen_through_percent of its footprint: the part cannot be
+    // there; or, as the winner, its cluster went on past its outline
+    // (continued_percent).
     bool contradicted = false;
     CoverCheck cover;  // of the aligned template (computed for OF >= threshold only)
+    // Share of the ring around the aligned outline where the cluster goes on
+    // at the outline's height (continuedCells), %: computed for the
+    // templates that won a ranking, 0 for the others. Above
+    // max_continued_percent the template is contradicted.
+    double continued_percent = 0.0;
     int iterations = 0;
     double overlap_percent = 0.0;                               // OF, %
     double error_mm = std::numeric_limits<double>::infinity();  // EF, mm

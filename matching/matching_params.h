@@ -59,6 +59,14 @@ struct MatchingParams {
     // cannot be where it is aligned (the sensor would have seen it): no
     // candidate. Right poses: <= 1.1 % (100 scenes); wrong parts: >= 5.7 %.
     double max_seen_through_percent = 2.0;
+    // A winner whose cluster's surface goes on past its aligned outline, at
+    // the height of the outline's top, in more than this share of the ring
+    // 2-3 cells outside it (continuedCells) is not the part: the template
+    // fits a piece of something larger (a box's face on the visible half of
+    // a disc beside it: 28-70 %), and the next candidate is ranked instead.
+    // Right winners: at most 13 % (seeds 1-100 and, at high clutter,
+    // 3001-3040), 99 % of them under 3.2 %. 100 = off.
+    double max_continued_percent = 15.0;
     // A part of whose aligned footprint the sensor saw nothing (shadow, no
     // data) in more than this share is not picked either: what hides there
     // may lie over it (a leaning part is often seen as a shadow only). 100
@@ -219,6 +227,10 @@ struct MatchingParams {
         v.number("max_seen_through_percent", max_seen_through_percent,
                  "an aligned template the sensor saw through in more of its footprint is no "
                  "candidate",
+                 0.0, 100.0, "%");
+        v.number("max_continued_percent", max_continued_percent,
+                 "a winner whose cluster goes on past its outline at its height in more of the "
+                 "ring around it is not the part (100 = off)",
                  0.0, 100.0, "%");
         v.number(
             "max_unseen_percent", max_unseen_percent,

@@ -95,7 +95,8 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
             std::any_of(m.scores.begin(), m.scores.end(),
                         [](const TemplateScore& s) { return s.contradicted; });
         m.reason = contradicted ? "no template reaches the overlap threshold uncontradicted "
-                                  "(the sensor saw through an aligned template)"
+                                  "(the sensor saw through an aligned template, or the cluster "
+                                  "goes on past its outline)"
                                 : "no template reaches the overlap threshold";
         return;
     }
@@ -121,6 +122,15 @@ void rank(ClusterMatch& m, const std::vector<Template>& templates, const Matchin
     m.assigned = true;
     m.reason = "assigned";
     m.pick.template_index = best;
+}
+
+// continuedCells as a share of the ring around the outline, %.
+double continuedPercent(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
+                        const Eigen::Isometry3d& T_world_part, const MatchingParams& params) {
+    int ring = 0;
+    const int continued =
+        continuedCells(scene, view, p.outline(), T_world_part, params.cover_margin_mm, &ring);
+    return 100.0 * continued / std::max(1, ring);
 }
 
 }  // namespace
@@ -153,6 +163,20 @@ ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Ali
         m.scores.push_back(s);
     }
     rank(m, templates, params);
+    // A winner whose cluster goes on past its outline is a fit to a piece of
+    // something larger: contradicted, and the rest ranked again. Checked on
+    // winners only (one test per cluster, mostly); a rival that would fail
+    // it still counts in the ambiguity rule, as before the test.
+    while (m.assigned && params.max_continued_percent < 100.0) {
+        TemplateScore& w = m.scores[m.pick.template_index];
+        w.continued_percent = continuedPercent(scene, view, prepared[w.template_index],
+                                               w.T_world_part, params);
+        if (w.continued_percent <= params.max_continued_percent) break;
+        w.contradicted = true;
+        m.assigned = false;
+        m.pick.template_index = -1;
+        rank(m, templates, params);
+    }
     return m;
 }
 
@@ -195,9 +219,11 @@ double candidateError(const RangeMap& scene, const ClusterView& view, const Prep
         return std::numeric_limits<double>::infinity();
     const CoverCheck c =
         checkCover(scene, view, p.points, a.T_world_part, params.cover_margin_mm, p.silhouette);
-    return c.percentOfFootprint(c.seen_through_cells) <= params.max_seen_through_percent
-               ? dm.error_mm
-               : std::numeric_limits<double>::infinity();
+    const bool candidate =
+        c.percentOfFootprint(c.seen_through_cells) <= params.max_seen_through_percent &&
+        (params.max_continued_percent >= 100.0 ||
+         continuedPercent(scene, view, p, a.T_world_part, params) <= params.max_continued_percent);
+    return candidate ? dm.error_mm : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace pickcell

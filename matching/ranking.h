@@ -40,7 +40,7 @@ std::string poseUncertainReason(const ClusterMatch& m, const std::vector<Templat
 std::vector<int> byAreaGap(const ClusterView& view, const std::vector<PreparedTemplate>& prepared);
 
 // EF of the aligned pair if it is a candidate the sensor did not see through
-// (the rules of scoreView), else +inf.
+// and its cluster does not go on past (the rules of scoreView), else +inf.
 double candidateError(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                       const Alignment& a, const MatchingParams& params);
 

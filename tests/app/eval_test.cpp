@@ -135,6 +135,29 @@ TEST_F(Eval, JoiningTouchingPiecesFindsWholeParts) {
     EXPECT_EQ(b["misidentified"].get<int>(), a["misidentified"].get<int>());
 }
 
+// Seed 3027 at high clutter: a disc half in a standing box's shadow, which
+// a box's face fits (OF 77 %) while the disc's own templates stay under the
+// threshold; the disc goes on past the box's outline at its height, so with
+// max_continued_percent the box is no candidate: no false pick, none
+// misidentified. Without it the disc is picked as a box.
+TEST_F(Eval, AFaceFittedToAPieceOfALargerSurfaceIsNotPicked) {
+    {
+        std::ofstream off(path("off.yaml"));
+        off << "matching:\n  max_continued_percent: 100\n";
+    }
+    const std::string args = "eval --clutter high --scenes 1 --seed 3027 --templates " +
+                             path("templates") + " --out " + path("out");
+    const auto off = runPickcell(args + " --config " + path("off.yaml") + " --json " +
+                                 path("off.json"));
+    const auto on = runPickcell(args + " --json " + path("on.json"));
+    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    ASSERT_EQ(a["false_picks"].get<int>(), 1) << off.output;
+    EXPECT_EQ(a["false_pick_list"][0]["reason"], "wrong part") << off.output;
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["misidentified"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() - 1) << on.output;
+}
+
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));
     EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -261,6 +261,7 @@ TEST(CoverCheck, EqualErrorsAreDecidedByTheOverlap) {
     EXPECT_EQ(m.clusters[0].pick.part, "square");
     params.ef_tie_mm = 0.0;  // the paper's rule alone: the first lowest EF
     params.ambiguity_margin_percent = 0.0;
+    params.max_continued_percent = 100.0;
     EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "patch");
 }
 
@@ -311,6 +312,7 @@ TEST(CoverCheck, APartThatExplainsClearlyMoreWinsOverATighterSmallerFit) {
     EXPECT_GT(own.overlap_percent, tile.overlap_percent + params.ambiguity_margin_percent);
     EXPECT_EQ(m.clusters[0].pick.part, "square");
     params.ambiguity_margin_percent = 0.0;  // off: the lowest EF alone
+    params.max_continued_percent = 100.0;   // (which the square going on past the tile vetoes)
     EXPECT_EQ(matchClusters(s.map, {s.part}, templates, params).clusters[0].pick.part, "tile");
 }
 
@@ -328,8 +330,63 @@ TEST(CoverCheck, AFaceThatExplainsClearlyMoreWinsOverATighterSmallerFace) {
     ASSERT_TRUE(m.clusters[0].assigned) << m.clusters[0].reason;
     EXPECT_EQ(m.clusters[0].pick.template_index, 0);
     side.T_template_model = Eigen::Isometry3d::Identity();  // one face: the lowest EF
+    params.max_continued_percent = 100.0;  // (which the block going on past the side vetoes)
     EXPECT_EQ(matchClusters(s.map, {s.part}, {top, side}, params).clusters[0].pick.template_index,
               1);
+}
+
+// The surface going on past the aligned outline at its height: none for the
+// part's own template; for a 15-column tile on the square, the square's
+// cells 2 and 3 columns past the tile's last; a neighbour against the part
+// at another height, or at its height but in no cluster, is no continuation.
+TEST(CoverCheck, ContinuedCellsFindTheClusterGoingOnPastTheOutline) {
+    SquareScene s;
+    auto continued = [&](const std::vector<Eigen::Vector3f>& outline, const CellIndices& cells,
+                         int* ring) {
+        const ClusterView view = makeClusterView(s.map, cells, MatchingParams{});
+        return continuedCells(s.map, view, outline, Eigen::Isometry3d::Identity(), 0.5, ring);
+    };
+    int ring = 0;
+    EXPECT_EQ(continued(s.template_points, s.part, &ring), 0);
+    EXPECT_GT(ring, 0);
+    std::vector<Eigen::Vector3f> tile;  // the square's first 15 columns
+    for (const Eigen::Vector3f& p : s.template_points)
+        if (p.x() < (20 + 15) * kCell - 1e-3) tile.push_back(p);
+    // Columns 36 and 37 (the tile's last is 34) in the square's 20 rows.
+    EXPECT_EQ(continued(tile, s.part, nullptr), 40);
+
+    s.lay(20, 40, 40, 44, 9.0f);  // a taller neighbour against the square, in its cluster
+    CellIndices with_neighbour = s.part;
+    for (int r = 20; r < 40; ++r)
+        for (int c = 40; c < 44; ++c) with_neighbour.push_back(s.map.index(r, c));
+    std::sort(with_neighbour.begin(), with_neighbour.end());
+    EXPECT_EQ(continued(s.template_points, with_neighbour, nullptr), 0);
+    s.lay(20, 40, 40, 44, 5.0f);  // at the square's height: it goes on ...
+    EXPECT_EQ(continued(s.template_points, with_neighbour, nullptr), 40);
+    EXPECT_EQ(continued(s.template_points, s.part, nullptr), 0);  // ... unless in no cluster
+}
+
+// A template that fits a piece of a larger surface is not the part: a lone
+// tile template on the square is contradicted and the cluster unassigned;
+// with the test off (max_continued_percent 100) the tile is taken.
+TEST(CoverCheck, AWinnerWhoseClusterGoesOnPastItsOutlineIsNoPart) {
+    const SquareScene s;
+    MatchingParams params = smallSceneParams();
+    const MatchResult m = matchClusters(s.map, {s.part}, {flatTemplate("tile", 1, 15)}, params);
+    EXPECT_FALSE(m.clusters[0].assigned);
+    EXPECT_TRUE(m.clusters[0].scores[0].contradicted);
+    EXPECT_GT(m.clusters[0].scores[0].continued_percent, params.max_continued_percent);
+    EXPECT_NE(m.clusters[0].reason.find("goes on past its outline"), std::string::npos)
+        << m.clusters[0].reason;
+    EXPECT_TRUE(m.picks.empty());
+    // The part's own template: nothing goes on past it.
+    const MatchResult own =
+        matchClusters(s.map, {s.part}, {flatTemplate("square", 2, 20)}, params);
+    ASSERT_TRUE(own.clusters[0].assigned) << own.clusters[0].reason;
+    EXPECT_EQ(own.clusters[0].scores[0].continued_percent, 0.0);
+    params.max_continued_percent = 100.0;
+    EXPECT_TRUE(
+        matchClusters(s.map, {s.part}, {flatTemplate("tile", 1, 15)}, params).clusters[0].assigned);
 }
 
 // Two templates of one part made from its model that fit alike yet place the
