@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numeric>
+#include <string>
 
 #include "core/params.h"
 #include "matching/align.h"
