@@ -17,7 +17,9 @@ namespace pickcell {
 
 // The scores of every template on one cluster view (`alignments`: one per
 // template, in template order), ranked: method.md §4's rule and the rules
-// beyond it (rank() in ranking.cpp). Assigned if a template wins.
+// beyond it (rank() in ranking.cpp); a winner whose cluster goes on past its
+// outline (max_continued_percent) is contradicted and the rest ranked
+// again. Assigned if a template wins.
 ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Alignment* alignments,
                        const std::vector<PreparedTemplate>& prepared,
                        const std::vector<Template>& templates, const MatchingParams& params);
