@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -75,6 +76,14 @@ PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params
     PreparedTemplate p;
     p.points = templatePoints(t);
     p.silhouette = t.silhouette;
+    p.body = t.body;
+    if (!p.body.empty()) {
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (const auto* set : {&p.silhouette, &p.body})
+            for (const Eigen::Vector3f& q : *set)
+                lo = std::min(lo, q.z()), hi = std::max(hi, q.z());
+        p.depth_mm = hi > lo ? hi - lo : 0.0;
+    }
     p.symmetry = t.symmetry;
     p.min_overlap_percent = t.min_overlap_percent.value_or(params.min_overlap_percent);
     p.max_error_mm = t.max_error_mm.value_or(params.max_error_mm);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "matching/cluster_view.h"
+#include "matching/cover_check.h"
 #include "matching/disparity.h"
 #include "matching/icp.h"
 #include "matching/matching_params.h"
@@ -19,6 +20,8 @@ namespace pickcell {
 struct PreparedTemplate {
     std::vector<Eigen::Vector3f> points;      // every point, template frame, mm
     std::vector<Eigen::Vector3f> silhouette;  // Template::silhouette (may be empty)
+    std::vector<Eigen::Vector3f> body;        // Template::body (may be empty)
+    double depth_mm = 0.0;  // highest minus lowest z of silhouette and body (0 without body)
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
     // Centred (p - centroid) subsets, nested prefixes of one seeded shuffle:
@@ -35,6 +38,15 @@ struct PreparedTemplate {
     const std::vector<Eigen::Vector3f>& outline() const {
         return silhouette.empty() ? points : silhouette;
     }
+    // Its model silhouette and body (empty if it has no silhouette): the
+    // part seen from above at any tilt, where the tests of what lies over
+    // it look (checkCover, posedModel) and what it explains (winnerTop).
+    // The tests of what lies beside it (crowding, dark contact,
+    // continuation) keep to its top, outline(): a tipped part's lower edge
+    // is low, and a neighbour beside it higher than that edge is no sign of
+    // cover (with the body in those too, seeds 1-100 gave 370 picks, not
+    // 392: the lost ones all right picks).
+    PartOutline modelOutline() const { return PartOutline(silhouette, &body, depth_mm); }
 };
 PreparedTemplate prepareTemplate(const Template& t, const MatchingParams& params);
 

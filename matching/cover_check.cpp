@@ -202,6 +202,59 @@ FootprintTop templateTop(const RangeMap& scene, const GridProjection& proj,
     return FootprintTop(scene.cols(), heights);
 }
 
+FootprintTop outlineTop(const RangeMap& scene, const GridProjection& proj,
+                        const PartOutline& outline, const Eigen::Isometry3d& T_world_part,
+                        FootprintTop* top_only, bool spread_edge) {
+    if (outline.empty()) return {};
+    FootprintTop top = templateTop(scene, proj, *outline.top, T_world_part);
+    if (!outline.body || outline.body->empty() || top.empty()) return top;
+    // Template frame z is up in the rest the top was taken in.
+    const double sin_tilt = (T_world_part.linear().col(2)).cross(Eigen::Vector3d::UnitZ()).norm();
+    const double cell_mm = std::min(proj.dx_mm, proj.dy_mm);
+    if (!proj.pinhole && outline.depth_mm * sin_tilt < 0.5 * cell_mm) return top;
+    const FootprintTop body = templateTop(scene, proj, *outline.body, T_world_part);
+    constexpr double kNone = -std::numeric_limits<double>::infinity();
+    auto higher = [](double a, double b) { return std::max(a, b); };
+    auto within = [](const ExtremeGrid& g, CellIndex i, const RangeMap& s) {
+        const int r = s.rowOf(i), c = s.colOf(i);
+        return g.contains(r, c) && g.at(r, c) != kNone;
+    };
+    std::vector<FootprintTop::Entry> far;
+    {
+        const ExtremeGrid near_top = extremeWithin(scene, top, 2, kNone, higher);
+        for (const auto& entry : body)
+            if (!within(near_top, entry.first, scene)) far.push_back(entry);
+    }
+    if (far.empty()) return top;
+    if (top_only) *top_only = top;
+    // The far samples and those joining them to the top; the body is
+    // sampled two cells apart, so the gaps between them are closed: each
+    // spread over its 3 x 3 cells (never over the top's), then, unless
+    // spread_edge, a spread cell kept only if all its 8 neighbours are the
+    // body's or the top's, which fills the gaps and adds nothing past the
+    // outermost samples.
+    const ExtremeGrid near_far =
+        extremeWithin(scene, FootprintTop(scene.cols(), far), 2, kNone, higher);
+    std::vector<FootprintTop::Entry> samples, spread;
+    for (const auto& [i, h] : body) {
+        if (top.count(i) || !within(near_far, i, scene)) continue;
+        samples.emplace_back(i, h);
+        spread.emplace_back(i, h);
+        forEachNeighbour8(i, scene.rows(), scene.cols(), [&](CellIndex n) {
+            if (!top.count(n)) spread.emplace_back(n, h);
+        });
+    }
+    const FootprintTop sampled(scene.cols(), samples), dilated(scene.cols(), spread);
+    std::vector<FootprintTop::Entry> heights(top.begin(), top.end());
+    for (const auto& [i, h] : dilated) {
+        int around = 0;
+        forEachNeighbour8(i, scene.rows(), scene.cols(),
+                          [&](CellIndex n) { around += dilated.count(n) || top.count(n) ? 1 : 0; });
+        if (spread_edge || around == 8 || sampled.count(i)) heights.emplace_back(i, h);
+    }
+    return FootprintTop(scene.cols(), heights);
+}
+
 double explainedPercent(const RangeMap& scene, const FootprintTop& top, double up,
                         const CellIndices& cells, double margin_mm,
                         const FootprintTop* silhouette_top) {
@@ -217,13 +270,15 @@ double explainedPercent(const RangeMap& scene, const FootprintTop& top, double u
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,
-                      const std::vector<Eigen::Vector3f>& silhouette) {
+                      const PartOutline& silhouette) {
     CoverCheck out;
     const double up = cluster.projection.towardSensor();
     const FootprintTop top = templateTop(scene, cluster.projection, template_points, T_world_part);
-    const FootprintTop outline =
-        silhouette.empty() ? FootprintTop{}
-                           : templateTop(scene, cluster.projection, silhouette, T_world_part);
+    FootprintTop silhouette_top;  // the top's cells, without the body
+    const FootprintTop outline = silhouette.empty()
+                                     ? FootprintTop{}
+                                     : outlineTop(scene, cluster.projection, silhouette,
+                                                  T_world_part, &silhouette_top, true);
     std::optional<TopNearby> outline_nearby, top_nearby;
     // Something else's surface above the part's top at a cell: cover.
     auto coveredAt = [&](CellIndex i, double h) {
@@ -255,9 +310,13 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     if (silhouette.empty()) return out;
     for (const auto& [i, h] : outline) {
         if (!innerCell(scene, outline, i)) continue;
+        if (coveredAt(i, h)) ++out.covered_cells;
+    }
+    const FootprintTop& top_cells = silhouette_top.empty() ? outline : silhouette_top;
+    for (const auto& [i, h] : top_cells) {
+        if (!innerCell(scene, top_cells, i)) continue;
         ++out.silhouette_cells;
         if (!scene[i].valid()) ++out.silhouette_unseen_cells;
-        if (coveredAt(i, h)) ++out.covered_cells;
     }
     return out;
 }
@@ -272,11 +331,11 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 }
 
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
-                  const std::vector<Eigen::Vector3f>& outline_points,
-                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
+                  const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
+                  int clearance_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        templateTop(scene, cluster.projection, outline_points, T_world_part);
+        outlineTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     const TopNearby nearby(scene, outline);
     // Per cell near the outline, its lowest height within clearance_cells:
@@ -298,12 +357,11 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 }
 
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
-                     const std::vector<Eigen::Vector3f>& outline_points,
-                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
-                     const std::vector<uint8_t>* identified) {
+                     const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
+                     int reach_cells, double margin_mm, const std::vector<uint8_t>* identified) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        templateTop(scene, cluster.projection, outline_points, T_world_part);
+        outlineTop(scene, cluster.projection, outline_points, T_world_part);
     const TopNearby nearby(scene, outline);
     const int cols = scene.cols();
     const CellBox window = extent(scene, outline, reach_cells, false);
@@ -366,11 +424,11 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
 }
 
 int continuedCells(const RangeMap& scene, const ClusterView& cluster,
-                   const std::vector<Eigen::Vector3f>& outline_points,
-                   const Eigen::Isometry3d& T_world_part, double margin_mm, int* ring_cells) {
+                   const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
+                   double margin_mm, int* ring_cells) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        templateTop(scene, cluster.projection, outline_points, T_world_part);
+        outlineTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     // The ring 2-3 cells out: beyond the footprint's sampling holes (a hole
     // has footprint cells next to it), close enough that the part's edge top
@@ -383,7 +441,8 @@ int continuedCells(const RangeMap& scene, const ClusterView& cluster,
     for (int row = near3.box.row_min; row <= near3.box.row_max; ++row) {
         for (int col = near3.box.col_min; col <= near3.box.col_max; ++col) {
             const double edge = near3.at(row, col);
-            if (edge == kNone || (near1.contains(row, col) && near1.at(row, col) != kNone)) continue;
+            if (edge == kNone || (near1.contains(row, col) && near1.at(row, col) != kNone))
+                continue;
             ++ring;
             const int w = cluster.windowIndex(row, col);
             if (w < 0 || !cluster.valid(w)) continue;

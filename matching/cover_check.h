@@ -39,6 +39,22 @@ struct CoverCheck {
     }
 };
 
+// A part's outline points in its template frame: its top surface (one point
+// per cell of its rest: the model silhouette, or the scanned points) and, if
+// known, the rest of its model surface (Template::body) with its depth
+// (highest minus lowest z of top and body, mm).
+struct PartOutline {
+    PartOutline() = default;
+    PartOutline(const std::vector<Eigen::Vector3f>& top_points,  // NOLINT: a vector is an outline
+                const std::vector<Eigen::Vector3f>* body_points = nullptr, double depth = 0.0)
+        : top(&top_points), body(body_points), depth_mm(depth) {}
+    bool empty() const { return !top || top->empty(); }
+
+    const std::vector<Eigen::Vector3f>* top = nullptr;
+    const std::vector<Eigen::Vector3f>* body = nullptr;
+    double depth_mm = 0.0;
+};
+
 // One height per footprint cell (scene index), dense over the footprint's
 // extent, so that a lookup is an array read: a hash map, a node per cell, was
 // a tenth of matching's time in the paper workload. Iterates over
@@ -83,6 +99,25 @@ FootprintTop templateTop(const RangeMap& scene, const GridProjection& projection
                          const std::vector<Eigen::Vector3f>& template_points,
                          const Eigen::Isometry3d& T_world_part);
 
+// The aligned outline's top per cell: templateTop of its top points, and
+// where its posed body reaches 3 or more cells past them (a part tipped off
+// the rest its top was taken in: a box leaning 41° on a blob shows from above
+// a lower body its top surface never covered), the body's top there and in
+// the cells within 2 of those not the top's own. Within 2 cells of the top
+// the body is left out: sampling and binning put it there at any pose, the
+// top's heights hold. Skipped when depth * sin(tilt) is under half a cell:
+// the result would be the top alone (a body point starts at most 1.5 cells
+// from a top point, in its cell or, on a flank at the rim, a neighbour's, and
+// moves at most that much relative to it, so it lands within 2). The body is
+// sampled two cells apart: its gaps are closed, and its edge is the
+// outermost samples' cells, or with spread_edge one cell past them (for the
+// cover test, whose inner cells take that cell back and so look at every
+// sampled cell). top_only, if given, gets templateTop of the top points if
+// the body adds cells, else stays empty (the result is the top).
+FootprintTop outlineTop(const RangeMap& scene, const GridProjection& projection,
+                        const PartOutline& outline, const Eigen::Isometry3d& T_world_part,
+                        FootprintTop* top_only = nullptr, bool spread_edge = false);
+
 // Share (%) of `cells` that the aligned template explains: the cell, or one of
 // its 4-neighbours (footprint sampling leaves holes), is in the footprint with
 // the scene's z within margin_mm of the template's top there, or of the
@@ -97,12 +132,15 @@ double explainedPercent(const RangeMap& scene, const FootprintTop& top, double u
 // With the part's silhouette (Template::silhouette, same frame), cover is
 // looked for over the silhouette, shrunk by one cell against pose and
 // sampling error, instead of over the scanned points: a neighbour over a
-// flank the scan never saw is cover too. The other counts stay on the
+// flank the scan never saw is cover too; and over the body it reaches out
+// with when tipped (outlineTop, to the outermost body samples). The
+// silhouette's unseen cells are those of its top only: a tipped part's
+// lower body is mostly its own shadow. The other counts stay on the
 // scanned points (the sensor cannot see a steep flank, so it is no evidence).
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,
-                      const std::vector<Eigen::Vector3f>& silhouette = {});
+                      const PartOutline& silhouette = {});
 
 // Cells of one aligned silhouette (templateTop of Template::silhouette)
 // where another's top lies more than margin_mm higher: another identified
@@ -123,8 +161,7 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 // that close: a neighbour over or pressed against the part's flank, which
 // the cover test (inner silhouette cells only) cannot tell from a neighbour
 // that merely lies beside it.
-int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
-                  const std::vector<Eigen::Vector3f>& outline_points,
+int crowdingCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
                   const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm);
 
 // Unseen cells of the aligned footprint (silhouette if known) in regions of
@@ -135,8 +172,7 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 // neighbour's shadow). With `identified` (one flag per scene cell), a
 // surface counts only where it is not flagged (a part no match identified),
 // and leaving the window does not count.
-int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
-                     const std::vector<Eigen::Vector3f>& outline_points,
+int darkContactCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
                      const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
                      const std::vector<uint8_t>* identified = nullptr);
 
@@ -147,8 +183,7 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
 // more than this part there (another part's face the template fits a piece
 // of, or a neighbour touching it at the same height). ring_cells, if given,
 // gets the ring's size.
-int continuedCells(const RangeMap& scene, const ClusterView& cluster,
-                   const std::vector<Eigen::Vector3f>& outline_points,
+int continuedCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
                    const Eigen::Isometry3d& T_world_part, double margin_mm,
                    int* ring_cells = nullptr);
 

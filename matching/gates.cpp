@@ -40,7 +40,7 @@ WinnerTop winnerTop(const RangeMap& scene, const GridProjection& projection,
     WinnerTop w;
     w.scanned = templateTop(scene, projection, p.points, T_world_part);
     if (!p.silhouette.empty())
-        w.silhouette = templateTop(scene, projection, p.silhouette, T_world_part);
+        w.silhouette = outlineTop(scene, projection, p.modelOutline(), T_world_part);
     return w;
 }
 
@@ -72,7 +72,8 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
     m.cluster = cluster;
     m.part = part;
     m.centre = T_world_part * p.centroid;
-    m.top = templateTop(scene, projection, p.outline(), T_world_part);
+    m.top = p.silhouette.empty() ? templateTop(scene, projection, p.points, T_world_part)
+                                 : outlineTop(scene, projection, p.modelOutline(), T_world_part);
     m.box = m.top.box();
     return m;
 }

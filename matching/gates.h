@@ -28,8 +28,9 @@ Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& 
 // True if a cell of `cells` lies within `margin` cells of the map's edge.
 bool nearEdge(const RangeMap& scene, const CellIndices& cells, int margin);
 
-// The aligned winner's top surfaces per footprint cell (templateTop): of
-// its scanned points, and of its silhouette (empty if the template has none).
+// The aligned winner's top surfaces per footprint cell: of its scanned
+// points (templateTop), and of its model silhouette with the body it reaches
+// out with when tipped (outlineTop; empty if the template has no silhouette).
 struct WinnerTop {
     FootprintTop scanned, silhouette;
 };
@@ -49,7 +50,8 @@ int hiddenPiece(const RangeMap& scene, const WinnerTop& top, double up,
                 const UnselectedClusters& unselected, const std::vector<CellBox>& unselected_box,
                 const std::vector<int>& own_fragments, const MatchingParams& params);
 
-// An identified part's aligned model, its top per cell (modelOverCells).
+// An identified part's aligned model, its top per cell (modelOverCells):
+// outlineTop of its silhouette and body, or its scanned points.
 struct PosedModel {
     int cluster = -1;  // MatchResult::clusters index; -1: a reviewed unselected cluster
     std::string part;

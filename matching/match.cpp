@@ -534,7 +534,7 @@ void ClusterMatcher::joinHiddenPieces() {
         const int t = m.pick.template_index;
         TemplateScore& w = m.scores[t];
         w.cover = checkCover(scene_, views_.back(), prepared_[t].points, w.T_world_part,
-                             params_.cover_margin_mm, prepared_[t].silhouette);
+                             params_.cover_margin_mm, prepared_[t].modelOutline());
         m.pick.covered_cells = w.cover.covered_cells;
         gate(m, chosen_view_[c], true);
     }

@@ -156,7 +156,7 @@ ClusterMatch scoreView(const RangeMap& scene, const ClusterView& view, const Ali
         s.message = a.message;
         if (s.usable && s.overlap_percent >= overlapThreshold(templates[t], params)) {
             s.cover = checkCover(scene, view, prepared[t].points, s.T_world_part,
-                                 params.cover_margin_mm, prepared[t].silhouette);
+                                 params.cover_margin_mm, prepared[t].modelOutline());
             s.contradicted = s.cover.percentOfFootprint(s.cover.seen_through_cells) >
                              params.max_seen_through_percent;
         }
@@ -218,7 +218,7 @@ double candidateError(const RangeMap& scene, const ClusterView& view, const Prep
           dm.error_mm <= p.max_error_mm))
         return std::numeric_limits<double>::infinity();
     const CoverCheck c =
-        checkCover(scene, view, p.points, a.T_world_part, params.cover_margin_mm, p.silhouette);
+        checkCover(scene, view, p.points, a.T_world_part, params.cover_margin_mm, p.modelOutline());
     const bool candidate =
         c.percentOfFootprint(c.seen_through_cells) <= params.max_seen_through_percent &&
         (params.max_continued_percent >= 100.0 ||

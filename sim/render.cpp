@@ -4,9 +4,13 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
 
 #include "core/params.h"
 #include "sim/random.h"
@@ -489,6 +493,77 @@ std::vector<Eigen::Vector3f> topSilhouette(const PartModel& part,
         }
     });
     for (const auto& row : per_row) out.insert(out.end(), row.begin(), row.end());
+    return out;
+}
+
+namespace {
+
+// Points of a triangle at most s apart: lines parallel to its longest edge,
+// s apart, each sampled at most s apart (so a sliver gets few points).
+template <class Emit>
+void sampleTriangle(Eigen::Vector3f a, Eigen::Vector3f b, Eigen::Vector3f c, float s, Emit emit) {
+    // a-b the longest edge, c the apex.
+    if ((c - a).norm() > (b - a).norm()) std::swap(b, c);
+    if ((c - b).norm() > (b - a).norm()) std::swap(a, c);
+    const Eigen::Vector3f base = b - a;
+    const float L = base.norm();
+    if (L <= 0.0f) return emit(a);
+    const float height = ((c - a) - base * ((c - a).dot(base) / (L * L))).norm();
+    const int lines = std::max(1, int(std::ceil(height / s)));
+    for (int k = 0; k <= lines; ++k) {
+        const float t = float(k) / float(lines);
+        const Eigen::Vector3f p = a + t * (c - a), q = b + t * (c - b);
+        const int n = std::max(1, int(std::ceil((1.0f - t) * L / s)));
+        for (int j = 0; j <= n; ++j) emit(p + (q - p) * (float(j) / float(n)));
+    }
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> surfaceUnderTop(const PartModel& part,
+                                             const Eigen::Isometry3d& T_world_part,
+                                             const pickcell::RangeMap& grid,
+                                             const std::vector<Eigen::Vector3f>& top,
+                                             double spacing_mm) {
+    std::vector<Eigen::Vector3f> out;
+    const GridSpec& g = grid.grid;
+    if (grid.empty() || g.x_spacing_mm == 0.0 || grid.row_info.size() != std::size_t(grid.rows()) ||
+        !(spacing_mm > 0.0))
+        return out;
+    // Rows by y (the stage's steps need not be even), to find a sample's cell.
+    std::vector<std::pair<double, int>> rows;
+    for (int r = 0; r < grid.rows(); ++r) rows.emplace_back(grid.row_info[std::size_t(r)].y_mm, r);
+    std::sort(rows.begin(), rows.end());
+    auto cellOf = [&](const Eigen::Vector3f& p) -> int64_t {
+        const long col = std::lround((p.x() - g.x_origin_mm) / g.x_spacing_mm);
+        auto it = std::lower_bound(rows.begin(), rows.end(), std::make_pair(double(p.y()), -1));
+        if (it == rows.end() ||
+            (it != rows.begin() && p.y() - std::prev(it)->first < it->first - p.y()))
+            --it;
+        return int64_t(it->second) * (int64_t(1) << 32) + col;
+    };
+    std::unordered_map<int64_t, float> top_z;
+    for (const Eigen::Vector3f& p : top) top_z[cellOf(p)] = p.z();
+    // One sample per voxel of half the spacing: a fine mesh's small triangles
+    // would otherwise each give their corners again. A point of a face is
+    // then within 1.6 spacings of a sample (within spacing / sqrt 2 of a
+    // triangle's sample, which is within a voxel's diagonal of a kept one).
+    std::unordered_set<uint64_t> voxels;
+    const double voxel_mm = 0.5 * spacing_mm;
+    auto voxelOf = [&](const Eigen::Vector3f& p) {
+        const auto k = [&](float v) {
+            return uint64_t(int64_t(std::floor(v / voxel_mm)) & 0x1fffff);
+        };
+        return (k(p.x()) << 42) | (k(p.y()) << 21) | k(p.z());
+    };
+    const Mesh mesh = transformed(part.mesh, T_world_part);
+    for (const Eigen::Vector3i& f : mesh.triangles)
+        sampleTriangle(mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]],
+                       float(spacing_mm), [&](const Eigen::Vector3f& p) {
+                           const auto it = top_z.find(cellOf(p));
+                           if (it != top_z.end() && p.z() >= it->second - 0.5f) return;
+                           if (voxels.insert(voxelOf(p)).second) out.push_back(p);
+                       });
     return out;
 }
 

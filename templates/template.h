@@ -44,6 +44,13 @@ struct Template {
     // empty for taught scans. The matcher looks for cover over it, so a
     // neighbour leaning over a flank the scan never saw is still found.
     std::vector<Eigen::Vector3f> silhouette;
+    // The rest of the model's surface (template frame, mm): samples of its
+    // flanks and underside, less the top the silhouette holds. Known for
+    // templates made from a model, else empty. The silhouette is the top
+    // *in this rest*; a part tipped off it reaches out past that top with
+    // its lower body, and the matcher takes the outline from both
+    // (matching/cover_check.h, outlineTop).
+    std::vector<Eigen::Vector3f> body;
     Symmetry symmetry;
     // Pose of the part's model frame (CAD) in the template frame, for
     // templates made from a model (those with a silhouette: all of a part's

@@ -24,6 +24,18 @@ namespace fs = std::filesystem;
 namespace pickcell {
 namespace {
 
+// The unorganised point sets a model gives a template, each in a file of
+// its own: key in the index, file member, points member.
+struct PointFile {
+    const char* key;
+    std::string TemplateEntry::*file;
+    std::vector<Eigen::Vector3f> Template::*points;
+};
+const PointFile kPointFiles[] = {
+    {"silhouette", &TemplateEntry::silhouette_file, &Template::silhouette},
+    {"body", &TemplateEntry::body_file, &Template::body},
+};
+
 constexpr const char* kIndex = "templates.yaml";
 constexpr int kFormatVersion = 1;
 constexpr double kDegToRad = M_PI / 180.0;
@@ -168,13 +180,16 @@ TemplateEntry parseEntry(const YAML::Node& n, std::size_t k, const std::string& 
         badEntry(index, k, n, "'grid' must hold x/y origin and spacing in mm");
     }
     if (templatePoints(e.tmpl).empty()) badEntry(index, k, n, "template has no points");
-    if (n["silhouette"]) {
-        e.silhouette_file = n["silhouette"].as<std::string>("");
-        const std::string s_path =
-            checkedFile(dir, e.silhouette_file,
-                        n["silhouette_checksum_fnv1a64"].as<std::string>(""), index, k, n);
-        e.tmpl.silhouette = finitePoints(loadPcdCloud(s_path));
-        if (e.tmpl.silhouette.empty()) badEntry(index, k, n, "silhouette has no points");
+    for (const PointFile& f : kPointFiles) {
+        if (!n[f.key]) continue;
+        std::string& file = e.*f.file;
+        file = n[f.key].as<std::string>("");
+        const std::string f_path =
+            checkedFile(dir, file, n[std::string(f.key) + "_checksum_fnv1a64"].as<std::string>(""),
+                        index, k, n);
+        (e.tmpl.*f.points) = finitePoints(loadPcdCloud(f_path));
+        if ((e.tmpl.*f.points).empty())
+            badEntry(index, k, n, std::string(f.key) + " has no points");
     }
     return e;
 }
@@ -297,11 +312,13 @@ int TemplateDatabase::add(TemplateEntry e) {
     if (e.pickcell_version.empty()) e.pickcell_version = kVersion;
     const std::string path = (fs::path(dir_) / e.file).string();
     writeFileAtomically(path, pcdBytes(e.tmpl, path + ".pcl-tmp"));
-    e.silhouette_file.clear();
-    if (!e.tmpl.silhouette.empty()) {
-        e.silhouette_file = safe + "-" + std::to_string(id) + "-silhouette.pcd";
-        const std::string s_path = (fs::path(dir_) / e.silhouette_file).string();
-        writeFileAtomically(s_path, pcdBytes(unorganised(e.tmpl.silhouette), s_path + ".pcl-tmp"));
+    for (const PointFile& f : kPointFiles) {
+        std::string& file = e.*f.file;
+        file.clear();
+        if ((e.tmpl.*f.points).empty()) continue;
+        file = safe + "-" + std::to_string(id) + "-" + f.key + ".pcd";
+        const std::string f_path = (fs::path(dir_) / file).string();
+        writeFileAtomically(f_path, pcdBytes(unorganised(e.tmpl.*f.points), f_path + ".pcl-tmp"));
     }
     entries_.push_back(std::move(e));
     writeIndex();
@@ -314,12 +331,14 @@ void TemplateDatabase::remove(int id) {
     if (it == entries_.end())
         throw Error("template database " + dir_ + " has no template " + std::to_string(id));
     const std::string file = (fs::path(dir_) / it->file).string();
-    const std::string silhouette =
-        it->silhouette_file.empty() ? "" : (fs::path(dir_) / it->silhouette_file).string();
+    std::vector<std::string> point_files;
+    for (const PointFile& f : kPointFiles)
+        if (!((*it).*f.file).empty())
+            point_files.push_back((fs::path(dir_) / (*it).*f.file).string());
     entries_.erase(it);
     writeIndex();  // the index forgets it first; an orphan file is harmless
     fs::remove(file);
-    if (!silhouette.empty()) fs::remove(silhouette);
+    for (const std::string& f : point_files) fs::remove(f);
 }
 
 void TemplateDatabase::writeIndex() const {
@@ -358,11 +377,13 @@ void TemplateDatabase::writeIndex() const {
                 << g.y_origin_mm << YAML::Key << "y_spacing_mm" << YAML::Value << g.y_spacing_mm
                 << YAML::EndMap;
         }
-        if (!e.silhouette_file.empty()) {
-            const std::string s_bytes = readFile((fs::path(dir_) / e.silhouette_file).string());
-            out << YAML::Key << "silhouette" << YAML::Value << e.silhouette_file;
-            out << YAML::Key << "silhouette_checksum_fnv1a64" << YAML::Value
-                << fnv1a64Hex(s_bytes.data(), s_bytes.size());
+        for (const PointFile& f : kPointFiles) {
+            const std::string& file = e.*f.file;
+            if (file.empty()) continue;
+            const std::string f_bytes = readFile((fs::path(dir_) / file).string());
+            out << YAML::Key << f.key << YAML::Value << file;
+            out << YAML::Key << std::string(f.key) + "_checksum_fnv1a64" << YAML::Value
+                << fnv1a64Hex(f_bytes.data(), f_bytes.size());
         }
         if (!e.tmpl.T_template_model.isApprox(Eigen::Isometry3d::Identity())) {
             out << YAML::Key << "model_pose" << YAML::Value << formatGrasp(e.tmpl.T_template_model);

@@ -4,6 +4,7 @@
 //   db/templates.yaml    the index: one entry per template (docs/formats.md)
 //   db/<part>-<id>.pcd   each template's organised cut, binary PCD (lossless)
 //   db/<part>-<id>-silhouette.pcd   its model silhouette, if known (unorganised)
+//   db/<part>-<id>-body.pcd         the rest of its model surface, if known (unorganised)
 //
 // Loading validates every entry and names the bad one; every write goes
 // through a temporary file and a rename, template file first, index last, so a
@@ -19,6 +20,7 @@ struct TemplateEntry {
     Template tmpl;
     std::string file;             // file name inside the database folder
     std::string silhouette_file;  // ... of Template::silhouette, empty if none
+    std::string body_file;        // ... of Template::body, empty if none
     std::string face;             // viewpoint / resting face, free text ("top", "side-2")
     std::string source;           // recording or mesh it was taught from
     std::string created;          // ISO 8601 UTC

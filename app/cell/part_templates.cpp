@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.h"
 #include "sim/physics.h"
@@ -106,6 +107,13 @@ bool scanRest(const sim::PartModel& part, const sim::PartLibrary& library,
     pt.entry.tmpl.map = cutCluster(map, cells);
     // From the model, what the scan cannot give: the whole silhouette.
     pt.entry.tmpl.silhouette = sim::topSilhouette(part, rest, map);
+    // And the rest of its surface, two cells apart: the matcher closes the
+    // gaps between the samples (matching/cover_check.h, outlineTop), and a
+    // denser sampling would make the template files four times larger.
+    const double cell_mm =
+        std::min(std::abs(map.grid.x_spacing_mm), std::abs(map.grid.y_spacing_mm));
+    pt.entry.tmpl.body =
+        sim::surfaceUnderTop(part, rest, map, pt.entry.tmpl.silhouette, 2.0 * cell_mm);
     pt.entry.tmpl.symmetry = templateSymmetry(part.symmetries, rest);
     pt.entry.source = "model '" + part.name + "' via the simulated sensor";
     return true;

@@ -2,6 +2,7 @@
 // JSON a machine reads, and the same metrics for the same seed.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -155,6 +156,35 @@ TEST_F(Eval, AFaceFittedToAPieceOfALargerSurfaceIsNotPicked) {
     EXPECT_EQ(a["false_pick_list"][0]["reason"], "wrong part") << off.output;
     EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
     EXPECT_EQ(b["misidentified"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() - 1) << on.output;
+}
+
+// Seed 4018 at low clutter: a box tipped 41° against a blob that lies over
+// 567 of its cells, under the box's lower body. Its templates' silhouettes
+// are its top in the rest they were taken in; posed 41° off it they miss
+// that body, and with them alone (the body files struck from the database's
+// index, as a database from before them reads) the box is picked, covered.
+// With the body (Template::body) the outline takes it in: no false pick.
+TEST_F(Eval, ATippedPartsLowerBodyUnderAnotherIsCover) {
+    const std::string args = "eval --clutter low --scenes 1 --seed 4018 --out " + path("out");
+    const auto on =
+        runPickcell(args + " --templates " + path("templates") + " --json " + path("on.json"));
+    const nlohmann::json b = readJson(path("on.json"));
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    // The same database without its body files.
+    std::filesystem::copy(path("templates"), path("tops"));
+    std::string index;
+    {
+        std::ifstream in(path("tops") + "/templates.yaml");
+        for (std::string line; std::getline(in, line);)
+            if (line.find("    body") != 0) index += line + "\n";
+    }
+    std::ofstream(path("tops") + "/templates.yaml") << index;
+    const auto off =
+        runPickcell(args + " --templates " + path("tops") + " --json " + path("off.json"));
+    const nlohmann::json a = readJson(path("off.json"));
+    ASSERT_EQ(a["false_picks"].get<int>(), 1) << off.output;
+    EXPECT_EQ(a["false_pick_list"][0]["reason"], "covered part") << off.output;
     EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() - 1) << on.output;
 }
 

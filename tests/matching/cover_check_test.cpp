@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 
 #include "matching/cluster_view.h"
@@ -380,8 +381,7 @@ TEST(CoverCheck, AWinnerWhoseClusterGoesOnPastItsOutlineIsNoPart) {
         << m.clusters[0].reason;
     EXPECT_TRUE(m.picks.empty());
     // The part's own template: nothing goes on past it.
-    const MatchResult own =
-        matchClusters(s.map, {s.part}, {flatTemplate("square", 2, 20)}, params);
+    const MatchResult own = matchClusters(s.map, {s.part}, {flatTemplate("square", 2, 20)}, params);
     ASSERT_TRUE(own.clusters[0].assigned) << own.clusters[0].reason;
     EXPECT_EQ(own.clusters[0].scores[0].continued_percent, 0.0);
     params.max_continued_percent = 100.0;
@@ -723,6 +723,74 @@ TEST(CoverCheck, ACrowdedPartIsNotPicked) {
     EXPECT_TRUE(all.picks.empty());
     params.crowding_check = "overruled";
     EXPECT_EQ(matchClusters(s.map, {s.part}, {square}, params).picks.size(), 1u);
+}
+
+// The square as a 5 mm tall block: its top (the template points) and the
+// rest of its surface (flanks and underside) sampled 2 cells apart.
+std::vector<Eigen::Vector3f> blockBody() {
+    std::vector<Eigen::Vector3f> body;
+    const float lo = 20 * kCell, hi = 39 * kCell;
+    for (float a = lo; a <= hi + 1e-3f; a += 2 * kCell) {
+        for (float b = lo; b <= hi + 1e-3f; b += 2 * kCell) body.emplace_back(a, b, 0.0f);
+        for (float z = 0.0f; z <= 4.5f + 1e-3f; z += 2 * kCell) {
+            body.emplace_back(a, lo, z), body.emplace_back(a, hi, z);
+            body.emplace_back(lo, a, z), body.emplace_back(hi, a, z);
+        }
+    }
+    return body;
+}
+
+// Tipped off the rest its top was taken in, a part's lower body reaches out
+// past that top seen from above: the outline takes it in, with no hole
+// between; at the rest, turned about the vertical or tipped too little to
+// move the body 3 cells, the outline is the top alone.
+TEST(CoverCheck, TheOutlineOfATippedPartTakesInItsLowerBody) {
+    const SquareScene s;
+    const ClusterView view = makeClusterView(s.map, s.part, MatchingParams{});
+    ASSERT_TRUE(view.ok);
+    const std::vector<Eigen::Vector3f> body = blockBody();
+    const PartOutline outline(s.template_points, &body, 5.0);
+    const Eigen::Vector3d centre(14.75, 14.75, 5.0);  // the top's middle
+    auto about = [&](const Eigen::Vector3d& axis, double deg) {
+        return Eigen::Isometry3d(Eigen::Translation3d(centre) *
+                                 Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()) *
+                                 Eigen::Translation3d(-centre));
+    };
+    auto same = [&](const Eigen::Isometry3d& T) {
+        const FootprintTop a = outlineTop(s.map, view.projection, outline, T);
+        const FootprintTop b = templateTop(s.map, view.projection, s.template_points, T);
+        if (a.size() != b.size()) return false;
+        for (const auto& [i, h] : b) {
+            const auto it = a.find(i);
+            if (it == a.end() || it->second != h) return false;
+        }
+        return true;
+    };
+    EXPECT_TRUE(same(Eigen::Isometry3d::Identity()));
+    EXPECT_TRUE(same(about(Eigen::Vector3d::UnitZ(), 30.0)));
+    EXPECT_TRUE(same(about(Eigen::Vector3d::UnitY(), 5.0)));  // the underside 0.9 cells out
+
+    // 40° about y: the top's low-x edge rises, and the flank under it and
+    // the underside reach 5 sin 40° = 3.2 mm (6 cells) past it, lower.
+    const Eigen::Isometry3d tipped = about(Eigen::Vector3d::UnitY(), 40.0);
+    const FootprintTop top = templateTop(s.map, view.projection, s.template_points, tipped);
+    const FootprintTop whole = outlineTop(s.map, view.projection, outline, tipped);
+    const CellBox t = top.box(), w = whole.box();
+    EXPECT_LE(w.col_min, t.col_min - 5);
+    EXPECT_EQ(w.col_max, t.col_max);
+    for (int r = t.row_min + 1; r < t.row_max; ++r) {
+        const auto edge = top.find(s.map.index(r, t.col_min));
+        ASSERT_NE(edge, top.end());
+        for (int c = w.col_min + 1; c < t.col_min; ++c) {
+            const auto it = whole.find(s.map.index(r, c));
+            ASSERT_NE(it, whole.end()) << "row " << r << " col " << c;
+            EXPECT_LT(it->second, edge->second) << "row " << r << " col " << c;
+        }
+    }
+    // For the cover test, one cell more past the outermost samples.
+    const FootprintTop spread = outlineTop(s.map, view.projection, outline, tipped, nullptr, true);
+    EXPECT_EQ(spread.box().col_min, w.col_min - 1);
+    EXPECT_GT(spread.size(), whole.size());
 }
 
 }  // namespace

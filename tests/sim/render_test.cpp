@@ -1,6 +1,9 @@
 // The sensor model against analytic surfaces and shadow geometry.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "sim_fixture.h"
 
 namespace pickcell::sim {
@@ -141,6 +144,47 @@ TEST_F(KnownScene, TopSilhouetteIsTheWholeTopAtItsHeight) {
     for (const Eigen::Vector3f& p : top) {
         ASSERT_NEAR(p.z(), 12.0, 1e-3);
         ASSERT_EQ(analyticZ(p.x(), p.y()), 12.0) << p.transpose();
+    }
+}
+
+// The rest of the box's surface: samples on its flanks and underside, none
+// on its top (the silhouette holds that), no face point farther than 1.6 spacings from
+// any point of those faces (sim/render.cpp says why).
+TEST_F(KnownScene, SurfaceUnderTopSamplesTheFlanksAndUndersideOnly) {
+    const RenderResult out = render(scene, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const pickcell::RangeMap map = pickcell::toRangeMap(out.recording);
+    const Eigen::Isometry3d& T = scene.parts[0].T_world_part;
+    const std::vector<Eigen::Vector3f> top = topSilhouette(library.at("box"), T, map);
+    const double spacing = 0.3;
+    const std::vector<Eigen::Vector3f> body =
+        surfaceUnderTop(library.at("box"), T, map, top, spacing);
+    auto on = [](double v, double face) { return std::abs(v - face) < 1e-3; };
+    int bottom = 0, flanks = 0;
+    for (const Eigen::Vector3f& p : body) {
+        const bool flank =
+            on(p.x(), 55.1) || on(p.x(), 95.1) || on(p.y(), 20.05) || on(p.y(), 45.05);
+        // On the box and never its top: its flanks (up to their rim where a
+        // cell's centre misses the top) and its underside.
+        ASSERT_TRUE(flank || on(p.z(), 0.0)) << p.transpose();
+        bottom += on(p.z(), 0.0) ? 1 : 0;
+        flanks += flank ? 1 : 0;
+    }
+    // Flanks up to 0.5 mm under the top, and the underside, over spacing^2.
+    const double area = 2 * (40 + 25) * 11.5 + 40 * 25;
+    EXPECT_GT(body.size(), 0.5 * area / (spacing * spacing));
+    EXPECT_LT(body.size(), 3.0 * area / (spacing * spacing));
+    EXPECT_GT(bottom, 0);
+    EXPECT_GT(flanks, 0);
+    // No hole: probes on the underside and on a flank.
+    for (double x = 56.0; x < 95.0; x += 3.7) {
+        for (const Eigen::Vector3f& probe :
+             {Eigen::Vector3f(x, 30.0f, 0.0f), Eigen::Vector3f(x, 20.05f, 6.3f)}) {
+            double nearest = 1e9;
+            for (const Eigen::Vector3f& p : body)
+                nearest = std::min(nearest, double((p - probe).norm()));
+            EXPECT_LE(nearest, 1.6 * spacing) << probe.transpose();
+        }
     }
 }
 

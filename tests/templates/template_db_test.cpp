@@ -112,11 +112,13 @@ TEST_F(Database, CorruptTemplateFileIsNamed) {
         << err;
 }
 
-// A model template's silhouette travels in its own file, checked like the cut.
-TEST_F(Database, SilhouetteRoundTripsAndIsChecked) {
+// A model template's silhouette and body travel in files of their own,
+// checked like the cut.
+TEST_F(Database, SilhouetteAndBodyRoundTripAndAreChecked) {
     TemplateEntry e;
     e.tmpl = washer();
     for (int k = 0; k < 50; ++k) e.tmpl.silhouette.emplace_back(0.1f * k, 0.25f, 3.0f + 0.01f * k);
+    for (int k = 0; k < 30; ++k) e.tmpl.body.emplace_back(0.2f * k, 0.5f, 0.01f * k);
     {
         TemplateDatabase db = TemplateDatabase::openOrCreate(dir_);
         db.add(e);
@@ -129,21 +131,29 @@ TEST_F(Database, SilhouetteRoundTripsAndIsChecked) {
         ASSERT_EQ(db.entries().size(), 2u);
         EXPECT_EQ(db.entries()[0].silhouette_file, "washer-1-silhouette.pcd");
         EXPECT_EQ(db.entries()[0].tmpl.silhouette, e.tmpl.silhouette);  // lossless
+        EXPECT_EQ(db.entries()[0].body_file, "washer-1-body.pcd");
+        EXPECT_EQ(db.entries()[0].tmpl.body, e.tmpl.body);
         EXPECT_TRUE(db.entries()[1].silhouette_file.empty());
         EXPECT_TRUE(db.entries()[1].tmpl.silhouette.empty());
+        EXPECT_TRUE(db.entries()[1].body_file.empty());
+        EXPECT_TRUE(db.entries()[1].tmpl.body.empty());
     }
-    std::string bytes = read("washer-1-silhouette.pcd");
-    bytes[bytes.size() - 5] ^= 0x55;
-    write("washer-1-silhouette.pcd", bytes);
-    const std::string err = openError();
-    EXPECT_NE(err.find("file 'washer-1-silhouette.pcd' does not match its checksum"),
-              std::string::npos)
-        << err;
+    for (const std::string file : {"washer-1-silhouette.pcd", "washer-1-body.pcd"}) {
+        const std::string good = read(file);
+        std::string bytes = good;
+        bytes[bytes.size() - 5] ^= 0x55;
+        write(file, bytes);
+        const std::string err = openError();
+        EXPECT_NE(err.find("file '" + file + "' does not match its checksum"), std::string::npos)
+            << err;
+        write(file, good);
+    }
     fs::remove_all(dir_);
     TemplateDatabase db = TemplateDatabase::openOrCreate(dir_);
     db.add(e);
     db.remove(1);
     EXPECT_FALSE(fs::exists(dir_ / "washer-1-silhouette.pcd"));
+    EXPECT_FALSE(fs::exists(dir_ / "washer-1-body.pcd"));
 }
 
 TEST_F(Database, HalfWrittenDatabaseIsRefusedAndThePreviousStateSurvives) {
