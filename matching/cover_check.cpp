@@ -331,11 +331,11 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 }
 
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
-                  const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
-                  int clearance_cells, double margin_mm) {
+                  const std::vector<Eigen::Vector3f>& outline_points,
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        outlineTop(scene, cluster.projection, outline_points, T_world_part);
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     const TopNearby nearby(scene, outline);
     // Per cell near the outline, its lowest height within clearance_cells:
@@ -357,11 +357,12 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
 }
 
 int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
-                     const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
-                     int reach_cells, double margin_mm, const std::vector<uint8_t>* identified) {
+                     const std::vector<Eigen::Vector3f>& outline_points,
+                     const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
+                     const std::vector<uint8_t>* identified) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        outlineTop(scene, cluster.projection, outline_points, T_world_part);
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
     const TopNearby nearby(scene, outline);
     const int cols = scene.cols();
     const CellBox window = extent(scene, outline, reach_cells, false);
@@ -424,11 +425,11 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
 }
 
 int continuedCells(const RangeMap& scene, const ClusterView& cluster,
-                   const PartOutline& outline_points, const Eigen::Isometry3d& T_world_part,
-                   double margin_mm, int* ring_cells) {
+                   const std::vector<Eigen::Vector3f>& outline_points,
+                   const Eigen::Isometry3d& T_world_part, double margin_mm, int* ring_cells) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
-        outlineTop(scene, cluster.projection, outline_points, T_world_part);
+        templateTop(scene, cluster.projection, outline_points, T_world_part);
     if (outline.empty()) return 0;
     // The ring 2-3 cells out: beyond the footprint's sampling holes (a hole
     // has footprint cells next to it), close enough that the part's edge top

@@ -45,7 +45,8 @@ struct CoverCheck {
 // (highest minus lowest z of top and body, mm).
 struct PartOutline {
     PartOutline() = default;
-    PartOutline(const std::vector<Eigen::Vector3f>& top_points,  // NOLINT: a vector is an outline
+    // Implicit: a bare top is an outline (the scanned points, a test's square).
+    PartOutline(const std::vector<Eigen::Vector3f>& top_points,
                 const std::vector<Eigen::Vector3f>* body_points = nullptr, double depth = 0.0)
         : top(&top_points), body(body_points), depth_mm(depth) {}
     bool empty() const { return !top || top->empty(); }
@@ -161,7 +162,8 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 // that close: a neighbour over or pressed against the part's flank, which
 // the cover test (inner silhouette cells only) cannot tell from a neighbour
 // that merely lies beside it.
-int crowdingCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
+int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
+                  const std::vector<Eigen::Vector3f>& outline_points,
                   const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm);
 
 // Unseen cells of the aligned footprint (silhouette if known) in regions of
@@ -172,7 +174,8 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster, const PartO
 // neighbour's shadow). With `identified` (one flag per scene cell), a
 // surface counts only where it is not flagged (a part no match identified),
 // and leaving the window does not count.
-int darkContactCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
+int darkContactCells(const RangeMap& scene, const ClusterView& cluster,
+                     const std::vector<Eigen::Vector3f>& outline_points,
                      const Eigen::Isometry3d& T_world_part, int reach_cells, double margin_mm,
                      const std::vector<uint8_t>* identified = nullptr);
 
@@ -183,7 +186,8 @@ int darkContactCells(const RangeMap& scene, const ClusterView& cluster, const Pa
 // more than this part there (another part's face the template fits a piece
 // of, or a neighbour touching it at the same height). ring_cells, if given,
 // gets the ring's size.
-int continuedCells(const RangeMap& scene, const ClusterView& cluster, const PartOutline& outline,
+int continuedCells(const RangeMap& scene, const ClusterView& cluster,
+                   const std::vector<Eigen::Vector3f>& outline_points,
                    const Eigen::Isometry3d& T_world_part, double margin_mm,
                    int* ring_cells = nullptr);
 
