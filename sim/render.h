@@ -37,9 +37,10 @@ std::vector<Eigen::Vector3f> topSilhouette(const PartModel& part,
                                            const pickcell::RangeMap& grid);
 
 // The rest of the posed part's surface: samples of every triangle at most
-// spacing_mm apart, less those within 0.5 mm under the top of their cell in
-// `top` (topSilhouette of the same pose and grid), which that top already
-// holds. Posed as a template is, tipped off this rest, the part's lower
+// spacing_mm apart, thinned to one per voxel of half that (every point of a
+// face within 1.6 spacings of one), less those within 0.5 mm under the top
+// of their cell in `top` (topSilhouette of the same pose and grid), which
+// that top already holds. Posed as a template is, tipped off this rest, the part's lower
 // body reaches out past its top surface seen from above; these samples are
 // that body (matching/cover_check.h, outlineTop).
 std::vector<Eigen::Vector3f> surfaceUnderTop(const PartModel& part,
