@@ -246,12 +246,14 @@ FootprintTop outlineTop(const RangeMap& scene, const GridProjection& proj,
     }
     const FootprintTop sampled(scene.cols(), samples), dilated(scene.cols(), spread);
     std::vector<FootprintTop::Entry> heights(top.begin(), top.end());
-    for (const auto& [i, h] : dilated) {
+    auto closed = [&](CellIndex i) {
         int around = 0;
         forEachNeighbour8(i, scene.rows(), scene.cols(),
                           [&](CellIndex n) { around += dilated.count(n) || top.count(n) ? 1 : 0; });
-        if (spread_edge || around == 8 || sampled.count(i)) heights.emplace_back(i, h);
-    }
+        return around == 8;
+    };
+    for (const auto& [i, h] : dilated)
+        if (spread_edge || sampled.count(i) || closed(i)) heights.emplace_back(i, h);
     return FootprintTop(scene.cols(), heights);
 }
 
@@ -308,16 +310,20 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
         if (silhouette.empty() && coveredAt(i, h)) ++out.covered_cells;
     }
     if (silhouette.empty()) return out;
+    // The silhouette's own cells, counted in the same pass unless the body
+    // added some.
+    auto countSilhouette = [&](CellIndex i) {
+        ++out.silhouette_cells;
+        if (!scene[i].valid()) ++out.silhouette_unseen_cells;
+    };
+    const bool body_added = !silhouette_top.empty();
     for (const auto& [i, h] : outline) {
         if (!innerCell(scene, outline, i)) continue;
         if (coveredAt(i, h)) ++out.covered_cells;
+        if (!body_added) countSilhouette(i);
     }
-    const FootprintTop& top_cells = silhouette_top.empty() ? outline : silhouette_top;
-    for (const auto& [i, h] : top_cells) {
-        if (!innerCell(scene, top_cells, i)) continue;
-        ++out.silhouette_cells;
-        if (!scene[i].valid()) ++out.silhouette_unseen_cells;
-    }
+    for (const auto& [i, h] : silhouette_top)
+        if (innerCell(scene, silhouette_top, i)) countSilhouette(i);
     return out;
 }
 
