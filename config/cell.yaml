@@ -168,6 +168,14 @@ matching:
   clear_max_unseen_percent: 5
   # a joined or reviewed part is picked only if no unseen cell of it lies in a dark region reaching a higher surface within this distance ([0, 10000] cells)
   clear_shadow_reach_cells: 170
+  # the camera's angle to the laser plane, for the shadows a part casts on itself (0 = not modelled) ([0, 89] deg)
+  shadow_camera_angle_deg: 45
+  # the side of the laser plane the camera looks down from (+y | -y)
+  shadow_camera_side: +y
+  # x of the laser fan's origin ([-1e+06, 1e+06] mm)
+  shadow_laser_x_mm: 96
+  # height of the laser fan's origin (0 = laser shadows not modelled) ([0, 1e+06] mm)
+  shadow_laser_height_mm: 300
   # yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D rotation (yaw_sweep | principal_axes)
   coarse_method: yaw_sweep
   # spacing of the yaw hypotheses ([1, 90] deg)

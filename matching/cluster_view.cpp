@@ -199,6 +199,13 @@ ClusterView makeClusterView(const RangeMap& scene, const CellIndices& cells,
     v.projection.dy_mm = depth / std::abs(v.projection.ay);
     v.projection.cell_mm = 0.5 * (v.projection.dx_mm + v.projection.dy_mm);
     if (!v.projection.pinhole) v.footprint_mm2 = n * v.projection.dx_mm * v.projection.dy_mm;
+    if (!v.projection.pinhole && params.shadow_camera_angle_deg > 0.0) {
+        v.shadows.modelled = true;
+        v.shadows.camera_rise = 1.0 / std::tan(params.shadow_camera_angle_deg * M_PI / 180.0);
+        v.shadows.camera_side = params.shadow_camera_side == "-y" ? -1 : 1;
+        v.shadows.laser_x_mm = params.shadow_laser_x_mm;
+        v.shadows.laser_z_mm = params.shadow_laser_height_mm;
+    }
 
     const int margin = static_cast<int>(std::ceil(params.crop_margin_mm / v.projection.cell_mm));
     v.row0 = std::max(0, box.row_min - margin);

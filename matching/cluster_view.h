@@ -43,6 +43,16 @@ struct GridProjection {
     double towardSensor() const { return pinhole ? -1.0 : 1.0; }
 };
 
+// The sensor's viewing geometry in the scene frame, for the shadows a part
+// casts on itself (cover_check.h: selfShadowed); height maps only.
+struct SensorShadows {
+    bool modelled = false;
+    double camera_rise = 1.0;  // cot(camera angle): a camera ray's rise per mm toward the camera
+    int camera_side = 1;       // +1: the camera looks down from +y
+    double laser_x_mm = 0.0;   // the laser fan's origin ...
+    double laser_z_mm = 0.0;   // ... and height, 0: no laser shadow
+};
+
 struct ClusterView {
     bool ok = false;                             // false: too few cells or a degenerate grid
     int row0 = 0, col0 = 0, rows = 0, cols = 0;  // window in scene cells
@@ -70,6 +80,7 @@ struct ClusterView {
     // by more than this holds a point the template's own surface hides
     // (disparity.h); 0 = off.
     double hidden_step_mm = 0.0;
+    SensorShadows shadows;
 
     bool valid(int i) const { return !std::isnan(points[i].z()); }
     // Window index of the cell (row, col) in scene coordinates, -1 outside the window.

@@ -161,6 +161,41 @@ bool partItself(const RangeMap& scene, const ClusterView& cluster, const TopNear
 
 }  // namespace
 
+bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const FootprintTop& outline,
+                  CellIndex i) {
+    const SensorShadows& sensor = cluster.shadows;
+    const GridProjection& proj = cluster.projection;
+    const auto cell = outline.find(i);
+    if (!sensor.modelled || cell == outline.end() || proj.ax == 0.0 || proj.ay == 0.0)
+        return false;
+    const double h = cell->second;
+    const int row = scene.rowOf(i), col = scene.colOf(i);
+    const CellBox box = outline.box();
+    auto above = [&](int r, int c, double ray) {
+        const auto o = outline.find(scene.index(r, c));
+        return o != outline.end() && o->second > ray;
+    };
+    // The camera ray: k rows toward the camera it has risen k dy cot(angle).
+    const int toward_camera = proj.ay * sensor.camera_side > 0 ? 1 : -1;
+    const double rise_per_row = sensor.camera_rise / std::abs(proj.ay);
+    for (int k = 1;; ++k) {
+        const int r = row + toward_camera * k;
+        if (r < box.row_min || r > box.row_max) break;
+        if (above(r, col, h + k * rise_per_row)) return true;
+    }
+    // The laser ray, from the cell's x to the fan's origin (laser_x, laser_z).
+    const double x = (col - proj.bx) / proj.ax, run = std::abs(sensor.laser_x_mm - x);
+    if (sensor.laser_z_mm <= h || run == 0.0) return false;
+    const int toward_laser = (sensor.laser_x_mm - x) * proj.ax > 0 ? 1 : -1;
+    const double dx = 1.0 / std::abs(proj.ax), slope = (sensor.laser_z_mm - h) / run;
+    for (int k = 1; k * dx < run; ++k) {
+        const int c = col + toward_laser * k;
+        if (c < box.col_min || c > box.col_max) break;
+        if (above(row, c, h + k * dx * slope)) return true;
+    }
+    return false;
+}
+
 FootprintTop::FootprintTop(int scene_cols, const std::vector<Entry>& heights)
     : scene_cols_(std::max(1, scene_cols)) {
     if (heights.empty()) return;
@@ -314,7 +349,8 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     // added some.
     auto countSilhouette = [&](CellIndex i) {
         ++out.silhouette_cells;
-        if (!scene[i].valid()) ++out.silhouette_unseen_cells;
+        if (!scene[i].valid() && !selfShadowed(scene, cluster, outline, i))
+            ++out.silhouette_unseen_cells;
     };
     const bool body_added = !silhouette_top.empty();
     for (const auto& [i, h] : outline) {

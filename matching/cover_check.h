@@ -129,14 +129,24 @@ double explainedPercent(const RangeMap& scene, const FootprintTop& top, double u
                         const CellIndices& cells, double margin_mm,
                         const FootprintTop* silhouette_top = nullptr);
 
+// Whether the aligned outline (outlineTop) hides its own cell i from the
+// sensor (cluster.shadows): a cell of it higher than the camera's ray from
+// the cell (rising camera_rise mm per mm of y toward the camera) or than the
+// laser's ray to it (from the cell to the fan's origin, across x). The scan
+// of a part lying so has no data there whatever lies around it. False where
+// the geometry is not modelled or i is no outline cell.
+bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const FootprintTop& outline,
+                  CellIndex i);
+
 // template_points in the template frame; T_world_part places them in the scene.
 // With the part's silhouette (Template::silhouette, same frame), cover is
 // looked for over the silhouette, shrunk by one cell against pose and
 // sampling error, instead of over the scanned points: a neighbour over a
 // flank the scan never saw is cover too; and over the body it reaches out
 // with when tipped (outlineTop, to the outermost body samples). The
-// silhouette's unseen cells are those of its top only: a tipped part's
-// lower body is mostly its own shadow. The other counts stay on the
+// silhouette's unseen cells are those of its top only (a tipped part's
+// lower body is mostly its own shadow) that the outline does not hide from
+// the sensor itself (selfShadowed). The other counts stay on the
 // scanned points (the sensor cannot see a steep flank, so it is no evidence).
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,

@@ -144,6 +144,21 @@ struct MatchingParams {
     // overhang hidden in a shadow; darkContactCells). 170 cells = 25 mm: the
     // shadow a 25 mm step casts at 45 degrees.
     int clear_shadow_reach_cells = 170;
+    // The part's own shadows (cover_check.h, selfShadowed): a laser-
+    // triangulation sensor cannot see all of a part's top. The camera, at
+    // shadow_camera_angle_deg to the laser plane on the shadow_camera_side of
+    // it, loses the band behind every step (h tan(angle) long); the laser fan
+    // from (shadow_laser_x_mm, shadow_laser_height_mm) lights no cell a higher
+    // point of the part stands between it and. Where the aligned model itself
+    // hides a cell of its silhouette, no data there is what the sensor shows of
+    // any part lying so, and no sign of cover: it is left out of the
+    // silhouette's unseen share. The defaults are the simulated camera's; an
+    // angle of 0 models no shadow. `eval --scenes 100 --seed 1`: 393 -> 399
+    // picks, none false (docs/evaluation.md).
+    double shadow_camera_angle_deg = 45.0;
+    std::string shadow_camera_side = "+y";
+    double shadow_laser_x_mm = 96.0;
+    double shadow_laser_height_mm = 300.0;  // above z = 0; 0 = no laser shadow modelled
 
     // --- coarse alignment (no initial guess) ---
     // yaw_sweep: parts resting on the plate, template taught on the same face:
@@ -279,6 +294,17 @@ struct MatchingParams {
                  "a joined or reviewed part is picked only if no unseen cell of it lies in a "
                  "dark region reaching a higher surface within this distance",
                  0, 10000, "cells");
+        v.number("shadow_camera_angle_deg", shadow_camera_angle_deg,
+                 "the camera's angle to the laser plane, for the shadows a part casts on itself "
+                 "(0 = not modelled)",
+                 0.0, 89.0, "deg");
+        v.choice("shadow_camera_side", shadow_camera_side,
+                 "the side of the laser plane the camera looks down from", {"+y", "-y"});
+        v.number("shadow_laser_x_mm", shadow_laser_x_mm, "x of the laser fan's origin", -1e6,
+                 1e6, "mm");
+        v.number("shadow_laser_height_mm", shadow_laser_height_mm,
+                 "height of the laser fan's origin (0 = laser shadows not modelled)", 0.0, 1e6,
+                 "mm");
         v.choice("coarse_method", coarse_method,
                  "yaw_sweep: parts on the plate (rotation about z); principal_axes: any 3D "
                  "rotation",

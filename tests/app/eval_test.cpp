@@ -188,6 +188,28 @@ TEST_F(Eval, ATippedPartsLowerBodyUnderAnotherIsCover) {
     EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() - 1) << on.output;
 }
 
+// Seed 38: an L bracket whose lying arm segmentation split off from the
+// standing one, joined again by the matcher and so picked only in the
+// clear, with at most 5 % of its silhouette unseen. The standing arm hides
+// a band of the lying one from the sensor: as the part's own shadow
+// (matching.shadow_*) that band is no sign of cover and the bracket is
+// picked, right; counted unseen, it is not.
+TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
+    {
+        std::ofstream off(path("off.yaml"));
+        off << "matching:\n  shadow_camera_angle_deg: 0\n";
+    }
+    const std::string args =
+        "eval --scenes 1 --seed 38 --templates " + path("templates") + " --out " + path("out");
+    const auto off =
+        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
+    const auto on = runPickcell(args + " --json " + path("on.json"));
+    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    EXPECT_EQ(a["false_picks"].get<int>(), 0) << off.output;
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() + 1) << on.output;
+}
+
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));
     EXPECT_EQ(r.exit_code, 2) << r.output;

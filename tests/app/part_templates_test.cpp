@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "matching/matching_params.h"
+#include "sim/sensor.h"
+
 namespace pickcell {
 namespace {
 
@@ -124,6 +127,19 @@ TEST_F(PartTemplatesTest, ARareRollingFaceIsNoTemplate) {
     const PartTemplatesResult all = templatesOf("disc", f);
     ASSERT_TRUE(all.ok) << all.message;
     EXPECT_TRUE(std::any_of(all.templates.begin(), all.templates.end(), rolling)) << all.message;
+}
+
+// The matcher's model of a part's own shadows (matching.shadow_*) is the
+// simulated camera's geometry: the defaults must agree, or every scene
+// the simulator renders would be judged with another sensor's shadows.
+TEST(SimulatedSensor, TheMatchersShadowDefaultsAreTheSimulatedCamerasGeometry) {
+    const sim::SensorParams sensor;
+    const MatchingParams matching;
+    EXPECT_EQ(matching.shadow_camera_angle_deg, sensor.triangulation_angle_deg);
+    EXPECT_EQ(matching.shadow_camera_side, "+y");  // sim/sensor.h: looking down from +y
+    EXPECT_GT(sensor.y_spacing_mm, 0.0);            // rows run towards +y
+    EXPECT_EQ(matching.shadow_laser_x_mm, sensor.laser_x_mm);
+    EXPECT_EQ(matching.shadow_laser_height_mm, sensor.laser_height_mm);
 }
 
 }  // namespace

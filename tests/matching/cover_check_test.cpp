@@ -793,5 +793,80 @@ TEST(CoverCheck, TheOutlineOfATippedPartTakesInItsLowerBody) {
     EXPECT_GT(spread.size(), whole.size());
 }
 
+// The square with a ridge at 8 mm across rows [34, 38) (camera_ridge) or
+// columns [24, 28) (laser ridge): its silhouette, and the scene as the
+// sensor saw it with the cells in `unseen` (rows or columns) missing.
+struct RidgeScene {
+    SquareScene s;
+    std::vector<Eigen::Vector3f> silhouette;
+    bool along_rows;
+    explicit RidgeScene(bool camera_ridge) : along_rows(camera_ridge) {
+        for (int r = 20; r < 40; ++r) {
+            for (int c = 20; c < 40; ++c) {
+                const int k = along_rows ? r : c;
+                const bool ridge = along_rows ? (k >= 34 && k < 38) : (k >= 24 && k < 28);
+                const float z = ridge ? 8.0f : 5.0f;
+                s.map.at(r, c).z = z;
+                silhouette.emplace_back(c * kCell, r * kCell, z);
+            }
+        }
+    }
+    void hide(int from, int to) {  // rows (camera ridge) or columns [from, to) missing
+        for (int r = 20; r < 40; ++r)
+            for (int c = 20; c < 40; ++c)
+                if ((along_rows ? r : c) >= from && (along_rows ? r : c) < to)
+                    s.map.at(r, c) = Point3f{};
+    }
+    CoverCheck check(const MatchingParams& params) const {
+        const ClusterView view = makeClusterView(s.map, s.part, params);
+        EXPECT_TRUE(view.ok);
+        return checkCover(s.map, view, silhouette, Eigen::Isometry3d::Identity(), 1.0, silhouette);
+    }
+};
+
+// y = row * 0.5 mm, so the camera at 45° from +y loses the 3 mm behind the
+// 3 mm ridge: rows 29-33 (8 > 5 + 0.5 (34 - row)). Those unseen cells are
+// the part's own shadow, not counted; from -y, or unmodelled, they are; an
+// unseen patch nothing of the part hides is counted either way.
+TEST(CoverCheck, ThePartsOwnCameraShadowIsNotCountedUnseen) {
+    RidgeScene ridge(true);
+    ridge.hide(29, 34);
+    MatchingParams params;
+    params.shadow_laser_height_mm = 0.0;
+    const CoverCheck modelled = ridge.check(params);
+    EXPECT_EQ(modelled.silhouette_cells, 18 * 18);
+    EXPECT_EQ(modelled.silhouette_unseen_cells, 0);
+    params.shadow_camera_angle_deg = 0.0;
+    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 5 * 18);
+    params.shadow_camera_angle_deg = 45.0;
+    params.shadow_camera_side = "-y";
+    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 5 * 18);
+    params.shadow_camera_side = "+y";
+    ridge.hide(22, 24);  // in front of the ridge: the camera would see it
+    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 2 * 18);
+}
+
+// x = col * 0.5 mm; the laser fan from x = 0, 20 mm up, lights a cell at x
+// over a ridge at x <= 13.5 mm only if 8 < 5 + (20 - 5) / x * (x - 13.5):
+// columns 28-33 are dark, 34 is lit.
+TEST(CoverCheck, ThePartsOwnLaserShadowIsNotCountedUnseen) {
+    RidgeScene ridge(false);
+    MatchingParams params;
+    params.shadow_laser_x_mm = 0.0;
+    params.shadow_laser_height_mm = 20.0;
+    const ClusterView view = makeClusterView(ridge.s.map, ridge.s.part, params);
+    ASSERT_TRUE(view.ok);
+    const FootprintTop top =
+        templateTop(ridge.s.map, view.projection, ridge.silhouette, Eigen::Isometry3d::Identity());
+    for (int c = 28; c < 34; ++c)
+        EXPECT_TRUE(selfShadowed(ridge.s.map, view, top, ridge.s.map.index(30, c))) << c;
+    for (int c : {21, 22, 23, 26, 34, 36, 38})
+        EXPECT_FALSE(selfShadowed(ridge.s.map, view, top, ridge.s.map.index(30, c))) << c;
+    ridge.hide(28, 34);
+    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 0);
+    params.shadow_laser_height_mm = 0.0;
+    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 6 * 18);
+}
+
 }  // namespace
 }  // namespace pickcell
