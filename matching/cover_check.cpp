@@ -337,7 +337,7 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
     for (const auto& [i, h] : top) {
         const Point3f& s = scene[i];
         if (!s.valid()) {
-            ++out.unseen_cells;
+            if (!selfShadowed(scene, cluster, outline, i)) ++out.unseen_cells;
             continue;
         }
         if (up * s.z < h - margin_mm && onSurface(scene, scene.rowOf(i), scene.colOf(i)))

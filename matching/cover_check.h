@@ -30,9 +30,9 @@ struct CoverCheck {
     int footprint_cells = 0;  // scene cells the aligned template covers
     int covered_cells = 0;  // ... where another surface lies above it (of the silhouette, if known)
     int seen_through_cells = 0;       // ... where the sensor saw a surface below it
-    int unseen_cells = 0;             // ... where the sensor saw nothing (shadow, missing data)
+    int unseen_cells = 0;  // ... where the sensor saw nothing (not the part's own shadow)
     int silhouette_cells = 0;         // inner cells of the silhouette (0 if not known)
-    int silhouette_unseen_cells = 0;  // ... where the sensor saw nothing
+    int silhouette_unseen_cells = 0;  // ... where the sensor saw nothing (as above)
 
     double percentOfFootprint(int cells) const {
         return 100.0 * cells / std::max(1, footprint_cells);
@@ -145,9 +145,10 @@ bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const Footp
 // flank the scan never saw is cover too; and over the body it reaches out
 // with when tipped (outlineTop, to the outermost body samples). The
 // silhouette's unseen cells are those of its top only (a tipped part's
-// lower body is mostly its own shadow) that the outline does not hide from
-// the sensor itself (selfShadowed). The other counts stay on the
+// lower body is mostly its own shadow). The other counts stay on the
 // scanned points (the sensor cannot see a steep flank, so it is no evidence).
+// Unseen cells, of the footprint and of the silhouette, are only those the
+// outline does not hide from the sensor itself (selfShadowed).
 CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
                       const std::vector<Eigen::Vector3f>& template_points,
                       const Eigen::Isometry3d& T_world_part, double margin_mm,

@@ -150,11 +150,12 @@ struct MatchingParams {
     // it, loses the band behind every step (h tan(angle) long); the laser fan
     // from (shadow_laser_x_mm, shadow_laser_height_mm) lights no cell a higher
     // point of the part stands between it and. Where the aligned model itself
-    // hides a cell of its silhouette, no data there is what the sensor shows of
-    // any part lying so, and no sign of cover: it is left out of the
-    // silhouette's unseen share. The defaults are the simulated camera's; an
-    // angle of 0 models no shadow. `eval --scenes 100 --seed 1`: 393 -> 399
-    // picks, none false (docs/evaluation.md).
+    // hides a cell, no data there is what the sensor shows of any part lying
+    // so, and no sign of cover: it is left out of the unseen shares (of the
+    // footprint and of the silhouette: max_unseen_percent, the clear rule).
+    // The defaults are the simulated camera's; an angle of 0 models no
+    // shadow. `eval --scenes 100 --seed 1`: 393 -> 402 picks, none false
+    // (docs/evaluation.md).
     double shadow_camera_angle_deg = 45.0;
     std::string shadow_camera_side = "+y";
     double shadow_laser_x_mm = 96.0;

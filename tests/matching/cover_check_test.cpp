@@ -836,14 +836,19 @@ TEST(CoverCheck, ThePartsOwnCameraShadowIsNotCountedUnseen) {
     const CoverCheck modelled = ridge.check(params);
     EXPECT_EQ(modelled.silhouette_cells, 18 * 18);
     EXPECT_EQ(modelled.silhouette_unseen_cells, 0);
+    EXPECT_EQ(modelled.unseen_cells, 0);  // the footprint's (here the same points)
     params.shadow_camera_angle_deg = 0.0;
-    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 5 * 18);
+    const CoverCheck unmodelled = ridge.check(params);
+    EXPECT_EQ(unmodelled.silhouette_unseen_cells, 5 * 18);
+    EXPECT_EQ(unmodelled.unseen_cells, 5 * 20);
     params.shadow_camera_angle_deg = 45.0;
     params.shadow_camera_side = "-y";
     EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 5 * 18);
     params.shadow_camera_side = "+y";
     ridge.hide(22, 24);  // in front of the ridge: the camera would see it
-    EXPECT_EQ(ridge.check(params).silhouette_unseen_cells, 2 * 18);
+    const CoverCheck patch = ridge.check(params);
+    EXPECT_EQ(patch.silhouette_unseen_cells, 2 * 18);
+    EXPECT_EQ(patch.unseen_cells, 2 * 20);
 }
 
 // x = col * 0.5 mm; the laser fan from x = 0, 20 mm up, lights a cell at x
