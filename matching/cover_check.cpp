@@ -178,7 +178,7 @@ bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const Footp
     // The camera ray: k rows toward the camera it has risen k dy cot(angle).
     const int toward_camera = proj.ay * sensor.camera_side > 0 ? 1 : -1;
     const double rise_per_row = sensor.camera_rise / std::abs(proj.ay);
-    for (int k = 1;; ++k) {
+    for (int k = 1; h + k * rise_per_row < outline.highest(); ++k) {
         const int r = row + toward_camera * k;
         if (r < box.row_min || r > box.row_max) break;
         if (above(r, col, h + k * rise_per_row)) return true;
@@ -188,7 +188,7 @@ bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const Footp
     if (sensor.laser_z_mm <= h || run == 0.0) return false;
     const int toward_laser = (sensor.laser_x_mm - x) * proj.ax > 0 ? 1 : -1;
     const double dx = 1.0 / std::abs(proj.ax), slope = (sensor.laser_z_mm - h) / run;
-    for (int k = 1; k * dx < run; ++k) {
+    for (int k = 1; k * dx < run && h + k * dx * slope < outline.highest(); ++k) {
         const int c = col + toward_laser * k;
         if (c < box.col_min || c > box.col_max) break;
         if (above(row, c, h + k * dx * slope)) return true;
@@ -218,6 +218,7 @@ FootprintTop::FootprintTop(int scene_cols, const std::vector<Entry>& heights)
         } else if (h > entries_[k].second) {
             entries_[k].second = h;
         }
+        highest_ = std::max(highest_, h);
     }
 }
 

@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -81,6 +82,8 @@ class FootprintTop {
         return k < 0 ? end() : entries_.begin() + k;
     }
     std::size_t count(CellIndex i) const { return find(i) != end() ? 1 : 0; }
+    // The highest height of any cell (-infinity if it has none).
+    double highest() const { return highest_; }
     // The footprint's extent in scene cells (empty if it has no cell).
     CellBox box() const {
         if (empty()) return {};
@@ -89,6 +92,7 @@ class FootprintTop {
 
   private:
     int scene_cols_ = 1, r0_ = 0, c0_ = 0, rows_ = 0, cols_ = 0;
+    double highest_ = -std::numeric_limits<double>::infinity();
     std::vector<int> slot_;  // per cell of the extent, its entry; -1 if none
     std::vector<Entry> entries_;
 };
