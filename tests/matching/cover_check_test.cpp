@@ -795,7 +795,7 @@ TEST(CoverCheck, TheOutlineOfATippedPartTakesInItsLowerBody) {
 
 // The square with a ridge at 8 mm across rows [34, 38) (camera_ridge) or
 // columns [24, 28) (laser ridge): its silhouette, and the scene as the
-// sensor saw it with the cells in `unseen` (rows or columns) missing.
+// sensor saw it, less the rows or columns hide() takes out.
 struct RidgeScene {
     SquareScene s;
     std::vector<Eigen::Vector3f> silhouette;
