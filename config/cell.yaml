@@ -168,6 +168,8 @@ matching:
   clear_max_unseen_percent: 5
   # a joined or reviewed part is picked only if no unseen cell of it lies in a dark region reaching a higher surface within this distance ([0, 10000] cells)
   clear_shadow_reach_cells: 170
+  # the dark-region test of a joined match: the clear rule's (clear), or, with dark_contact_check unidentified, every other pick's (unidentified) (clear | unidentified)
+  joined_dark_contact: unidentified
   # the camera's angle to the laser plane, for the shadows a part casts on itself (0 = not modelled) ([0, 89] deg)
   shadow_camera_angle_deg: 45
   # the side of the laser plane the camera looks down from (+y | -y)

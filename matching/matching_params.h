@@ -144,6 +144,15 @@ struct MatchingParams {
     // overhang hidden in a shadow; darkContactCells). 170 cells = 25 mm: the
     // shadow a 25 mm step casts at 45 degrees.
     int clear_shadow_reach_cells = 170;
+    // A joined match (a part segmentation split at its own steps: its
+    // fragments lie under its own cluster only) faces that dark-region test
+    // against every higher surface (clear), or, when dark_contact_check is
+    // unidentified, the one every other pick faces: no shadow on it that
+    // reaches a surface no identified part holds (unidentified; an identified
+    // neighbour's model answers for its own overhang). Reviews keep the clear
+    // rule's. `eval --scenes 100 --seed 1`: clear 402 picks, unidentified
+    // 422, none false either way (docs/evaluation.md: five sets, +44 picks).
+    std::string joined_dark_contact = "unidentified";
     // The part's own shadows (cover_check.h, selfShadowed): a laser-
     // triangulation sensor cannot see all of a part's top. The camera, at
     // shadow_camera_angle_deg to the laser plane on the shadow_camera_side of
@@ -295,6 +304,10 @@ struct MatchingParams {
                  "a joined or reviewed part is picked only if no unseen cell of it lies in a "
                  "dark region reaching a higher surface within this distance",
                  0, 10000, "cells");
+        v.choice("joined_dark_contact", joined_dark_contact,
+                 "the dark-region test of a joined match: the clear rule's (clear), or, with "
+                 "dark_contact_check unidentified, every other pick's (unidentified)",
+                 {"clear", "unidentified"});
         v.number("shadow_camera_angle_deg", shadow_camera_angle_deg,
                  "the camera's angle to the laser plane, for the shadows a part casts on itself "
                  "(0 = not modelled)",

@@ -210,6 +210,28 @@ TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
     EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() + 1) << on.output;
 }
 
+// Seed 2: two knobs on their side, each split by segmentation at its head
+// and joined again by the matcher. The clear rule's dark-region test
+// withholds them: their shadows reach a higher surface (or leave its
+// window). Judged as every other pick is (matching.joined_dark_contact:
+// unidentified), a surface an identified part holds is no reason (its model
+// answers for its own overhang), and both are picked, right.
+TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
+    {
+        std::ofstream off(path("off.yaml"));
+        off << "matching:\n  joined_dark_contact: clear\n";
+    }
+    const std::string args =
+        "eval --scenes 1 --seed 2 --templates " + path("templates") + " --out " + path("out");
+    const auto off =
+        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
+    const auto on = runPickcell(args + " --json " + path("on.json"));
+    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
+    EXPECT_EQ(a["false_picks"].get<int>(), 0) << off.output;
+    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
+    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() + 2) << on.output;
+}
+
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));
     EXPECT_EQ(r.exit_code, 2) << r.output;
