@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,13 +31,21 @@ class Eval : public testing::TempDirTest {
         nlohmann::json a, b;  // off, on
     };
     OffOn runOffAndOn(const std::vector<std::string>& options_off, int seed, int scenes) {
+        std::string off;
+        for (const std::string& o : options_off) off += o + ": false\n";
+        return runOffAndOn(off, "--scenes " + std::to_string(scenes) + " --seed " +
+                                    std::to_string(seed));
+    }
+    // The same with the matching section `off_matching` (one "key: value"
+    // per line) against the defaults, on the scenes `scenes_args` selects.
+    OffOn runOffAndOn(const std::string& off_matching, const std::string& scenes_args) {
         {
             std::ofstream off(path("off.yaml"));
             off << "matching:\n";
-            for (const std::string& o : options_off) off << "  " << o << ": false\n";
+            std::istringstream lines(off_matching);
+            for (std::string line; std::getline(lines, line);) off << "  " << line << "\n";
         }
-        const std::string args = "eval --scenes " + std::to_string(scenes) + " --seed " +
-                                 std::to_string(seed) + " --templates " + path("templates") +
+        const std::string args = "eval " + scenes_args + " --templates " + path("templates") +
                                  " --out " + path("out");
         OffOn r;
         r.off = runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
@@ -142,21 +151,13 @@ TEST_F(Eval, JoiningTouchingPiecesFindsWholeParts) {
 // max_continued_percent the box is no candidate: no false pick, none
 // misidentified. Without it the disc is picked as a box.
 TEST_F(Eval, AFaceFittedToAPieceOfALargerSurfaceIsNotPicked) {
-    {
-        std::ofstream off(path("off.yaml"));
-        off << "matching:\n  max_continued_percent: 100\n";
-    }
-    const std::string args = "eval --clutter high --scenes 1 --seed 3027 --templates " +
-                             path("templates") + " --out " + path("out");
-    const auto off = runPickcell(args + " --config " + path("off.yaml") + " --json " +
-                                 path("off.json"));
-    const auto on = runPickcell(args + " --json " + path("on.json"));
-    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
-    ASSERT_EQ(a["false_picks"].get<int>(), 1) << off.output;
-    EXPECT_EQ(a["false_pick_list"][0]["reason"], "wrong part") << off.output;
-    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
-    EXPECT_EQ(b["misidentified"].get<int>(), 0) << on.output;
-    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() - 1) << on.output;
+    const OffOn r =
+        runOffAndOn("max_continued_percent: 100", "--clutter high --scenes 1 --seed 3027");
+    ASSERT_EQ(r.a["false_picks"].get<int>(), 1) << r.off.output;
+    EXPECT_EQ(r.a["false_pick_list"][0]["reason"], "wrong part") << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["misidentified"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() - 1) << r.on.output;
 }
 
 // Seed 4018 at low clutter: a box tipped 41° against a blob that lies over
@@ -195,19 +196,10 @@ TEST_F(Eval, ATippedPartsLowerBodyUnderAnotherIsCover) {
 // (matching.shadow_*) that band is no sign of cover and the bracket is
 // picked, right; counted unseen, it is not.
 TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
-    {
-        std::ofstream off(path("off.yaml"));
-        off << "matching:\n  shadow_camera_angle_deg: 0\n";
-    }
-    const std::string args =
-        "eval --scenes 1 --seed 38 --templates " + path("templates") + " --out " + path("out");
-    const auto off =
-        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
-    const auto on = runPickcell(args + " --json " + path("on.json"));
-    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
-    EXPECT_EQ(a["false_picks"].get<int>(), 0) << off.output;
-    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
-    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() + 1) << on.output;
+    const OffOn r = runOffAndOn("shadow_camera_angle_deg: 0", "--scenes 1 --seed 38");
+    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 1) << r.on.output;
 }
 
 // Seed 2: two knobs on their side, each split by segmentation at its head
@@ -217,19 +209,10 @@ TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
 // unidentified), a surface an identified part holds is no reason (its model
 // answers for its own overhang), and both are picked, right.
 TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
-    {
-        std::ofstream off(path("off.yaml"));
-        off << "matching:\n  joined_dark_contact: clear\n";
-    }
-    const std::string args =
-        "eval --scenes 1 --seed 2 --templates " + path("templates") + " --out " + path("out");
-    const auto off =
-        runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
-    const auto on = runPickcell(args + " --json " + path("on.json"));
-    const nlohmann::json a = readJson(path("off.json")), b = readJson(path("on.json"));
-    EXPECT_EQ(a["false_picks"].get<int>(), 0) << off.output;
-    EXPECT_EQ(b["false_picks"].get<int>(), 0) << on.output;
-    EXPECT_EQ(b["picks"].get<int>(), a["picks"].get<int>() + 2) << on.output;
+    const OffOn r = runOffAndOn("joined_dark_contact: clear", "--scenes 1 --seed 2");
+    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
 }
 
 TEST_F(Eval, RejectsAnUnknownPart) {
