@@ -87,7 +87,8 @@ struct MatchingParams {
     // sensor did not see. overruled: only the joined and reviewed matches.
     // unidentified: those, and every other pick for a higher surface that no
     // identified part's cells hold (an identified neighbour's aligned model
-    // answers for its own overhang: model_cover_check). `eval --scenes 100
+    // answers for its own overhang: model_cover_check); a joined match faces
+    // the one or the other as joined_dark_contact says. `eval --scenes 100
     // --seed 1`: overruled 437 picks, 1 false; unidentified 392, none false;
     // all 348, none false; the same 99 scenes with a right first pick in
     // each. Held out (seeds 2001-2050): 223 picks, 1 false; 199, none.
