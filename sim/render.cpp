@@ -184,23 +184,43 @@ class Sensor {
     // meets the plate or nothing. Ignoring the upper part's own triangles
     // keeps faces that touch it exactly (a part lying on another) from being
     // skipped: by its mask bit when it has one of its own, else by a filter.
+    // The ray looks for that part from max_sink_mm above where it leaves the
+    // upper part's solid: a part met higher up is inside the solid, where the
+    // meshes interpenetrate (the rigid-body shapes are coarser than the
+    // rendered meshes: a washer's rim pokes 0.1 mm into the box edge it leans
+    // on, a blob's flank into its neighbour's), which says nothing of one
+    // lying on the other; a resting part sinks at most about that far into
+    // what it lies on.
     void partsBelow(const RayScene& scene, const float* x, float y, const Samples& s, int n_parts,
                     int* below) const {
         const bool own_bits = n_parts <= kPartBits;
         alignas(64) int valid[kPacketSize];
-        RTCRayHit16 down;
+        RTCRayHit16 own, down;
         for (int i = 0; i < kPacketSize; ++i) {
             below[i] = -1;
             valid[i] = s.mesh[i] >= 0 && s.mesh[i] < n_parts ? -1 : 0;
             if (!valid[i]) continue;
-            Visibility v;
+            Visibility v;  // first: the upper part alone, past its top
+            v.mask = own_bits ? partMask(s.mesh[i]) : ~0u;
+            v.id = static_cast<unsigned>(s.mesh[i]);
+            setRay(own.ray, i, {x[i], y, s.z[i]}, {0, 0, -1}, kInf, v);
+            own.ray.tnear[i] = kLift;
+            own.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+            own.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (!any(valid)) return;
+        scene.intersect16(valid, own, own_bits ? RayFilter::kNone : RayFilter::kOnlyId);
+        for (int i = 0; i < kPacketSize; ++i) {
+            if (!valid[i]) continue;
+            Visibility v;  // then every other part, from max_sink_mm above where it left
             v.mask = own_bits ? ~partMask(s.mesh[i]) : ~0u;
             v.id = static_cast<unsigned>(s.mesh[i]);
             setRay(down.ray, i, {x[i], y, s.z[i]}, {0, 0, -1}, kInf, v);
+            if (own.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
+                down.ray.tnear[i] = std::max(0.0f, own.ray.tfar[i] - float(p_.max_sink_mm));
             down.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             down.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        if (!any(valid)) return;
         scene.intersect16(valid, down, own_bits ? RayFilter::kNone : RayFilter::kExcludeId);
         for (int i = 0; i < kPacketSize; ++i) {
             const unsigned g = down.hit.geomID[i];

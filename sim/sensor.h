@@ -60,8 +60,14 @@ struct SensorParams {
     double plate_texture_mm = 0.02;     // amplitude of the plate's surface texture
     double plate_texture_period_mm = 4.0;
     // Ground truth: part A is "over" part B when at least this many cells'
-    // vertical rays meet A before B.
+    // vertical rays meet A before B...
     int min_overlap_cells = 3;
+    // ... and meet B below A's solid, or at most this far inside it above
+    // where they leave it: parts resting on each other sink into each other
+    // by up to the rigid-body shapes' error (the blob's hull lies up to about
+    // 1 mm inside its mesh); deeper inside, the meshes interpenetrate and no
+    // part lies on the other there (render.cpp, partsBelow).
+    double max_sink_mm = 2.0;
     std::string serial = "SIM-0001";
 
     template <class V>
@@ -106,6 +112,9 @@ struct SensorParams {
                  1e3, "mm");
         v.number("min_overlap_cells", min_overlap_cells, "cells that make A over B", 1, 1000000,
                  "cells");
+        v.number("max_sink_mm", max_sink_mm,
+                 "B met inside A's solid deeper than this above A's underside is not under A", 0.0,
+                 1e3, "mm");
         v.text("serial", serial, "device serial number");
     }
 };

@@ -56,6 +56,36 @@ TEST_F(Stacks, OverRelationsFollowTheStack) {
     EXPECT_LT(p[1].visible_fraction, 1.0);
 }
 
+// The rigid-body shapes are coarser than the rendered meshes, so dropped
+// parts can interpenetrate: a washer's rim poking into a box's flank below
+// its top edge (z 9..11.5 against the box's 12, 0.5 mm into it) lies inside
+// the box there, not under it. A disc sunk 1 mm into the box it rests on
+// still lies over it.
+TEST_F(Stacks, APartPokingIntoAnothersSolidIsNotUnderIt) {
+    Scene s = testing::emptyScene();
+    s.parts.push_back({"box", pose(40.1, 50.1, 6.0)});         // x 20.1..60.1, z 0..12
+    s.parts.push_back({"washer", pose(74.6, 50.1, 10.25)});    // rim to x 59.6
+    s.parts.push_back({"disc", pose(40.1, 50.1, 13.5)});       // z 11..16
+    const RenderResult out = render(s, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const auto& p = out.truth.parts;
+    EXPECT_TRUE(p[0].occludes.empty());  // not the washer
+    EXPECT_EQ(p[0].occluded_by, std::vector<int>({2}));
+    EXPECT_TRUE(p[1].occluded_by.empty());
+    EXPECT_TRUE(p[1].pickable);
+    EXPECT_TRUE(p[2].pickable);
+
+    // Searched from the box's top instead (no sinking allowed for), the rim
+    // counts as under the box: the box's edge is over it in a band of cells.
+    SensorParams anywhere = sensor;
+    anywhere.max_sink_mm = 1000.0;
+    const RenderResult old = render(s, library, anywhere, 1);
+    ASSERT_TRUE(old.ok) << old.message;
+    ASSERT_EQ(old.truth.parts[1].occluded_by, std::vector<int>({0}));
+    EXPECT_GT(old.truth.parts[1].occluded_by_cells[0], 20);
+    EXPECT_FALSE(old.truth.parts[1].pickable);
+}
+
 TEST_F(Stacks, LabelMapNamesTheSurfaceOfEveryCell) {
     const RenderResult out = render(stackedScene(), library, sensor, 1);
     ASSERT_TRUE(out.ok);
