@@ -1,6 +1,7 @@
 // `pickcell template ...`: author and inspect the template database.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -24,7 +25,8 @@ struct TemplateOptions {
     double error_margin_mm = TemplateCheckParams{}.error_margin_mm;
 };
 
-// The cluster of a teaching recording: the given one, or the only selected one.
+// The cluster of a teaching recording, the given one or the only selected
+// one, with its fragments.
 int addFromRecording(const TemplateOptions& o) {
     const CellConfig config = o.config.empty() ? CellConfig{} : loadCellConfig(o.config);
     // Taught in the calibrated frame the cycle will see.
@@ -53,9 +55,21 @@ int addFromRecording(const TemplateOptions& o) {
     } else {
         k = selected[static_cast<std::size_t>(k)];
     }
+    // With its fragments (the clusters under it and nothing else): in a scan
+    // of one part those are its own pieces, split off at its own step (a knob
+    // on its side at its neck), and a template of one piece would be a part
+    // crowded by itself.
+    const SegmentedCluster& taught = seg.clusters[static_cast<std::size_t>(k)];
+    CellIndices cells = taught.cells;
+    for (int f : taught.fragments) {
+        const CellIndices& piece = seg.clusters[static_cast<std::size_t>(f)].cells;
+        cells.insert(cells.end(), piece.begin(), piece.end());
+    }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
     TemplateEntry e;
     e.tmpl.part = o.part;
-    e.tmpl.map = cutCluster(map, seg.clusters[static_cast<std::size_t>(k)].cells);
+    e.tmpl.map = cutCluster(map, cells);
     const auto sym = parseSymmetry(o.symmetry);
     if (!sym) throw ConfigError("--symmetry must be none, cN:axis or continuous:axis");
     e.tmpl.symmetry = *sym;
@@ -68,7 +82,11 @@ int addFromRecording(const TemplateOptions& o) {
     TemplateDatabase db = TemplateDatabase::openOrCreate(o.db);
     const int id = db.add(e);
     std::cout << "template " << id << " of '" << o.part << "': " << countValid(e.tmpl.map)
-              << " points from cluster " << k << " of " << o.from << " -> " << o.db << "\n";
+              << " points from cluster " << k
+              << (taught.fragments.empty()
+                      ? std::string()
+                      : " and its " + std::to_string(taught.fragments.size()) + " fragment(s)")
+              << " of " << o.from << " -> " << o.db << "\n";
     return kExitOk;
 }
 
@@ -183,7 +201,8 @@ Command addTemplateCommand(CLI::App& app) {
     add->add_option("--plate", o->plate, "Plate model (pickcell calibrate plate)")
         ->required()
         ->check(CLI::ExistingFile);
-    add->add_option("--cluster", o->cluster, "Selected cluster to take (default: the only one)");
+    add->add_option("--cluster", o->cluster,
+                    "Selected cluster to take, with its fragments (default: the only one)");
     add->add_option("--grasp", o->grasps, "Grasp x,y,z,roll,pitch,yaw (mm, deg); repeatable");
     add->add_option("--symmetry", o->symmetry, "none | cN:axis | continuous:axis")
         ->capture_default_str();

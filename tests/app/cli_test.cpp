@@ -92,6 +92,13 @@ TEST_F(Cli, CalibrateTeachAndReplayACycle) {
         pickcell("template add --db " + path("db") + " --part thing --from " + path("one") +
                  " --plate " + path("plate.yaml") + " --grasp 1,2,3,0,0,90 --symmetry none");
     ASSERT_EQ(add.exit_code, 0) << add.output;
+    // The part, a knob on its side, is two clusters (segmentation splits it at
+    // its neck, the foot under the head); the template is both (10 698 points
+    // for the head alone).
+    EXPECT_NE(add.output.find("and its 1 fragment(s)"), std::string::npos) << add.output;
+    const std::size_t colon = add.output.find("': ");
+    ASSERT_NE(colon, std::string::npos) << add.output;
+    EXPECT_GT(std::stoi(add.output.substr(colon + 3)), 20000) << add.output;
     const CliRun list = pickcell("template list --db " + path("db"));
     EXPECT_NE(list.output.find("thing"), std::string::npos) << list.output;
 
@@ -107,12 +114,14 @@ TEST_F(Cli, CalibrateTeachAndReplayACycle) {
     };
     const std::size_t pose = json.find("\"T_world_part\"");
     ASSERT_NE(pose, std::string::npos) << json;
-    // The identity within the matcher's resolution: the taught template and
-    // the cycle's cluster differ in a few outline cells (OF 99.8 %), which the
-    // fine ICP's outline term feels (measured 0.009 mm, 0.015 deg).
-    for (const char* k : {"x", "y", "z"}) EXPECT_NEAR(number(k, pose), 0.0, 0.02) << k;
+    // The identity within the matcher's resolution. For this two-piece
+    // template the fine ICP's outline term does not vanish at it (measured
+    // z -0.047 mm, roll 0.044 deg; exactly 0 with matching.fine_outline
+    // off; the head alone, as taught before fragments were: 0.009 mm,
+    // 0.015 deg).
+    for (const char* k : {"x", "y", "z"}) EXPECT_NEAR(number(k, pose), 0.0, 0.06) << k;
     for (const char* k : {"roll_deg", "pitch_deg", "yaw_deg"})
-        EXPECT_NEAR(number(k, pose), 0.0, 0.05) << k;
+        EXPECT_NEAR(number(k, pose), 0.0, 0.06) << k;
     EXPECT_TRUE(fs::exists(path("res/overlay.png")));
     EXPECT_NE(pickcell("history --out " + path("res")).output.find(" yes "), std::string::npos);
 
