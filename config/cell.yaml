@@ -65,7 +65,7 @@ filter:
   # n nearest neighbours for the mean distance ([1, 200] points)
   neighbours: 20
   # keep points with d_mean <= mu + alpha * sigma ([0, 100])
-  alpha: 1
+  alpha: 2
   # bins of the d_mean histogram ([8, 65536])
   histogram_bins: 1024
   # mu of the d_mean histogram: peak (mode) or min (lowest d_mean) (peak | min)

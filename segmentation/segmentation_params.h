@@ -36,7 +36,14 @@ struct PlateParams {
 struct FilterParams {
     bool enabled = true;
     int neighbours = 20;         // n nearest neighbours for d_mean
-    double alpha = 1.0;          // keep d_mean <= mu + alpha * sigma
+    // keep d_mean <= mu + alpha * sigma. A face tilted steeply away from the
+    // sensor has sparse points too (rows 0.15 mm apart in y become several
+    // tenths of a mm along it), and at 1 the filter removed such faces whole:
+    // a T part standing on its bar, an L bracket leaning 30°, a blob's flank,
+    // which restoration gives back only to a cluster within reach. 2 keeps
+    // them and still drops the transition points (docs/evaluation.md,
+    // "Steep faces and the filter's alpha").
+    double alpha = 2.0;
     int histogram_bins = 1024;   // bins of the d_mean histogram
     std::string mu = "peak";     // peak: mode of the histogram; min: lowest d_mean (paper)
     double max_search_mm = 5.0;  // a point with fewer than n neighbours this close is isolated

@@ -39,12 +39,14 @@ class Eval : public testing::TempDirTest {
     // The same with the matching section `off_matching` (one "key: value"
     // per line) against the defaults, on the scenes `scenes_args` selects.
     OffOn runOffAndOn(const std::string& off_matching, const std::string& scenes_args) {
-        {
-            std::ofstream off(path("off.yaml"));
-            off << "matching:\n";
-            std::istringstream lines(off_matching);
-            for (std::string line; std::getline(lines, line);) off << "  " << line << "\n";
-        }
+        std::string yaml = "matching:\n";
+        std::istringstream lines(off_matching);
+        for (std::string line; std::getline(lines, line);) yaml += "  " + line + "\n";
+        return runConfigAndDefaults(yaml, scenes_args);
+    }
+    // The same with the cell.yaml text `off_yaml` against the defaults.
+    OffOn runConfigAndDefaults(const std::string& off_yaml, const std::string& scenes_args) {
+        std::ofstream(path("off.yaml")) << off_yaml;
         const std::string args = "eval " + scenes_args + " --templates " + path("templates") +
                                  " --out " + path("out");
         OffOn r;
@@ -213,6 +215,19 @@ TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
     EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
     EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
     EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+}
+
+// Seed 74: a T part standing on its bar, seen mostly as steep faces, whose
+// points lie several tenths of a millimetre apart along them. At the
+// filter's alpha 1 they were all removed as sparse (no cluster: not found,
+// not picked); at the default 2 the part is one cluster, found and picked.
+TEST_F(Eval, AFaceTiltedSteeplyAwayIsNotFilteredAsSparse) {
+    const OffOn r = runConfigAndDefaults("filter:\n  alpha: 1\n", "--scenes 1 --seed 74");
+    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 1)
+        << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 1) << r.on.output;
 }
 
 TEST_F(Eval, RejectsAnUnknownPart) {
