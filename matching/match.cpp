@@ -604,9 +604,9 @@ void ClusterMatcher::withholdUnderOtherModels() {
 
 // The cells of every identified part (its clusters and the pieces it took).
 // A shadow on a pick that reaches a higher surface none of them holds may
-// hide the overhang of a part no match identified (seed 74: a T part the
-// statistical filter removed whole lies over an L bracket's edge in the
-// bracket's shadow).
+// hide the overhang of a part no match identified (seed 74 at the filter's
+// former alpha 1: a T part the statistical filter removed whole lies over an
+// L bracket's edge in the bracket's shadow).
 void ClusterMatcher::withholdInUnexplainedShadows() {
     std::vector<uint8_t> identified(scene_.size(), 0);
     auto mark = [&](const CellIndices& cells) {
