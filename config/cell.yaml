@@ -150,6 +150,8 @@ matching:
   dark_contact_check: unidentified
   # no pick under another identified part's aligned model (more than max_covered_cells cells) (true | false)
   model_cover_check: true
+  # an unseen cell of a pick within this many cells of a higher identified model counts as under it (0 = off) ([0, 10] cells)
+  model_cover_unseen_reach_cells: 2
   # clusters this close to the scan's edge are not picked (0 = off) ([0, 10000] cells)
   edge_margin_cells: 2
   # match each cluster together with the clusters only it lies over, as one part if its template explains every piece, picked only in the clear (true | false)

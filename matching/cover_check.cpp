@@ -373,6 +373,26 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
     return over;
 }
 
+int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
+                             const FootprintTop& other, int reach_cells, double margin_mm) {
+    int over = 0;
+    for (const auto& [i, h] : part) {
+        if (scene[i].valid()) continue;
+        const int r = scene.rowOf(i), c = scene.colOf(i);
+        bool near = false;
+        for (int r2 = std::max(0, r - reach_cells);
+             !near && r2 <= std::min(scene.rows() - 1, r + reach_cells); ++r2) {
+            for (int c2 = std::max(0, c - reach_cells);
+                 !near && c2 <= std::min(scene.cols() - 1, c + reach_cells); ++c2) {
+                const auto o = other.find(scene.index(r2, c2));
+                near = o != other.end() && o->second > h + margin_mm;
+            }
+        }
+        over += near ? 1 : 0;
+    }
+    return over;
+}
+
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
                   const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {

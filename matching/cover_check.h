@@ -171,6 +171,14 @@ CoverCheck checkCover(const RangeMap& scene, const ClusterView& cluster,
 // view's fit of the scanner's grid).
 int modelOverCells(const FootprintTop& part, const FootprintTop& other, double margin_mm);
 
+// Cells of `part` the sensor saw nothing of where `other` lies more than
+// margin_mm higher within reach_cells (Chebyshev) of the cell: the same
+// overhang where a shadow hides it and the two posed outlines are a cell or
+// so off (seed 5017: a blob's flank over a pin by 7 cells of the truth, in
+// the blob's shadow; the two models share 1 cell).
+int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
+                             const FootprintTop& other, int reach_cells, double margin_mm);
+
 // Scene cells, not the part itself (as above), within clearance_cells (Chebyshev) of
 // the aligned outline (silhouette if known, else the scanned points) whose
 // surface lies more than margin_mm above the outline's highest z at a cell

@@ -78,8 +78,8 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
     return m;
 }
 
-void withholdUnderModels(const std::vector<PosedModel>& models, std::vector<ClusterMatch>& clusters,
-                         const MatchingParams& params) {
+void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
+                         std::vector<ClusterMatch>& clusters, const MatchingParams& params) {
     for (const PosedModel& mine : models) {
         if (mine.cluster < 0) continue;
         ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
@@ -89,7 +89,12 @@ void withholdUnderModels(const std::vector<PosedModel>& models, std::vector<Clus
                 other.part == mine.part && (other.centre - mine.centre).norm() < kSamePartMm;
             if (other.cluster == mine.cluster || same_part || !boxesOverlap(mine.box, other.box))
                 continue;
-            const int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
+            int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
+            if (params.model_cover_unseen_reach_cells > 0)
+                over = std::max(over, modelNearOverUnseenCells(
+                                          scene, mine.top, other.top,
+                                          params.model_cover_unseen_reach_cells,
+                                          params.cover_margin_mm));
             if (over <= params.max_covered_cells) continue;
             m.covered = true;
             m.reason = "covered: the model of the " + other.part + " identified in " +

@@ -69,8 +69,8 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
 // under another part's posed model by more than max_covered_cells cells
 // (MatchingParams::model_cover_check). A model of the same part within
 // kSamePartMm is the part itself (another piece of it, aligned alike).
-void withholdUnderModels(const std::vector<PosedModel>& models, std::vector<ClusterMatch>& clusters,
-                         const MatchingParams& params);
+void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
+                         std::vector<ClusterMatch>& clusters, const MatchingParams& params);
 
 // Why an identified part must not be picked (something lies or may lie over
 // it), empty if nothing does.

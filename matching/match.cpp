@@ -599,7 +599,7 @@ void ClusterMatcher::withholdUnderOtherModels() {
                                    job.cluster);
         });
     });
-    withholdUnderModels(models, out_.clusters, params_);
+    withholdUnderModels(scene_, models, out_.clusters, params_);
 }
 
 // The cells of every identified part (its clusters and the pieces it took).

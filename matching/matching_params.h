@@ -99,6 +99,14 @@ struct MatchingParams {
     // `eval --scenes 100 --seed 1`: off 432 picks, 4 false; on 430, 2 false
     // (no right pick lost); seeds 2001-2050 unchanged (223, 1 false).
     bool model_cover_check = true;
+    // ... and, where the sensor saw nothing of the part, no such model more
+    // than cover_margin_mm higher within this many cells (the posed outlines
+    // are a cell or so off; modelNearOverUnseenCells). 0 = off. Seed 5017: a
+    // blob's flank over a pin by 7 cells of the truth, in the blob's shadow,
+    // the two models sharing 1 cell. Five sets (docs/evaluation.md): 1 cell
+    // 1 right pick lost, 5017 still picked at --noise 0.1; 2 cells 2 right
+    // picks lost of 1 057, the false one withheld at both noise levels.
+    int model_cover_unseen_reach_cells = 2;
     // A cluster with cells this close to the scan's edge may be a part cut by
     // the edge: its identity and pose are not trusted, no pick.
     int edge_margin_cells = 2;
@@ -275,6 +283,10 @@ struct MatchingParams {
         v.flag("model_cover_check", model_cover_check,
                "no pick under another identified part's aligned model (more than "
                "max_covered_cells cells)");
+        v.number("model_cover_unseen_reach_cells", model_cover_unseen_reach_cells,
+                 "an unseen cell of a pick within this many cells of a higher identified model "
+                 "counts as under it (0 = off)",
+                 0, 10, "cells");
         v.number("edge_margin_cells", edge_margin_cells,
                  "clusters this close to the scan's edge are not picked (0 = off)", 0, 10000,
                  "cells");

@@ -230,6 +230,19 @@ TEST_F(Eval, AFaceTiltedSteeplyAwayIsNotFilteredAsSparse) {
     EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 1) << r.on.output;
 }
 
+// Seed 5017: a blob's flank overhangs a pin by 7 cells of the truth, in the
+// blob's shadow; both are identified, their posed models share 1 cell (the
+// overhang is a sliver at the blob's outline). Counting the pin's unseen
+// cells within 2 cells of the higher model (model_cover_unseen_reach_cells)
+// withholds it; without, it is picked, covered.
+TEST_F(Eval, AnOverhangInAShadowWithinACellOfAModelIsCover) {
+    const OffOn r = runOffAndOn("model_cover_unseen_reach_cells: 0", "--scenes 1 --seed 5017");
+    ASSERT_EQ(r.a["false_picks"].get<int>(), 1) << r.off.output;
+    EXPECT_EQ(r.a["false_pick_list"][0]["reason"], "covered part") << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() - 1) << r.on.output;
+}
+
 TEST_F(Eval, RejectsAnUnknownPart) {
     const auto r = runPickcell("eval --scenes 1 --parts washer,sprocket --out " + path("out"));
     EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -627,6 +627,29 @@ TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheSilhouette) {
     EXPECT_EQ(modelOverCells(part, top(12, 18, 10, 13, 5.3), 0.5), 0);  // within the margin
 }
 
+// A higher model beside the part, not over it: straight down it covers no
+// cell, but the part's unseen cells within reach of it count (the posed
+// outlines are a cell or so off where a shadow hides the overhang); seen
+// cells do not, nor a model within the margin.
+TEST(CoverCheck, AnUnseenCellBesideAHigherModelCountsAsUnderIt) {
+    RangeMap map(20, 20);  // no data anywhere
+    auto top = [&](int r0, int r1, int c0, int c1, double h) {
+        std::vector<FootprintTop::Entry> cells;
+        for (int r = r0; r < r1; ++r)
+            for (int c = c0; c < c1; ++c) cells.emplace_back(map.index(r, c), h);
+        return FootprintTop(map.cols(), cells);
+    };
+    const FootprintTop part = top(5, 15, 5, 15, 5.0);
+    const FootprintTop beside = top(5, 15, 15, 19, 9.0);  // from column 15 on
+    EXPECT_EQ(modelOverCells(part, beside, 0.5), 0);
+    EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 0, 0.5), 0);
+    EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 1, 0.5), 10);  // column 14
+    EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 2, 0.5), 20);  // columns 13-14
+    EXPECT_EQ(modelNearOverUnseenCells(map, part, top(5, 15, 15, 19, 5.3), 1, 0.5), 0);
+    for (int r = 5; r < 10; ++r) map.at(r, 14).z = 5.0f;  // seen: the scan shows them
+    EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 1, 0.5), 5);
+}
+
 // A footprint's cells keep their highest height; cells outside it, before
 // it or below index 0 are not found; iteration meets each cell once, in the
 // order first met.
