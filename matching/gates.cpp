@@ -80,21 +80,26 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
 
 void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
                          std::vector<ClusterMatch>& clusters, const MatchingParams& params) {
+    const int reach = params.model_cover_unseen_reach_cells;
     for (const PosedModel& mine : models) {
         if (mine.cluster < 0) continue;
         ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
+        // Its box grown by the reach: a model that far beside it counts too.
+        CellBox near = mine.box;
+        if (!near.empty()) {
+            near.row_min -= reach, near.row_max += reach;
+            near.col_min -= reach, near.col_max += reach;
+        }
         if (!m.assigned || m.withheld()) continue;
         for (const PosedModel& other : models) {
             const bool same_part =
                 other.part == mine.part && (other.centre - mine.centre).norm() < kSamePartMm;
-            if (other.cluster == mine.cluster || same_part || !boxesOverlap(mine.box, other.box))
+            if (other.cluster == mine.cluster || same_part || !boxesOverlap(near, other.box))
                 continue;
             int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
-            if (params.model_cover_unseen_reach_cells > 0)
-                over = std::max(over, modelNearOverUnseenCells(
-                                          scene, mine.top, other.top,
-                                          params.model_cover_unseen_reach_cells,
-                                          params.cover_margin_mm));
+            if (reach > 0)
+                over = std::max(over, modelNearOverUnseenCells(scene, mine.top, other.top, reach,
+                                                               params.cover_margin_mm));
             if (over <= params.max_covered_cells) continue;
             m.covered = true;
             m.reason = "covered: the model of the " + other.part + " identified in " +

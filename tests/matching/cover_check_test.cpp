@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "matching/cluster_view.h"
+#include "matching/gates.h"
 #include "matching/match.h"
 
 namespace pickcell {
@@ -610,15 +611,20 @@ TEST(CoverCheck, DarkContactForEveryPickWithholdsAPartInATallerNeighboursShadow)
     EXPECT_GT(all.clusters[0].dark_contact_cells, 0);
 }
 
+// A footprint top of rows [r0, r1) x cols [c0, c1), all at height h.
+FootprintTop rectangleTop(const RangeMap& map, int r0, int r1, int c0, int c1, double h) {
+    std::vector<FootprintTop::Entry> cells;
+    for (int r = r0; r < r1; ++r)
+        for (int c = c0; c < c1; ++c) cells.emplace_back(map.index(r, c), h);
+    return FootprintTop(map.cols(), cells);
+}
+
 // Cells of one model's top where another's is higher by the margin: the
 // 3 x 3 cells of overlap, the square's outline row among them.
 TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheSilhouette) {
     const RangeMap map(20, 20);
     auto top = [&](int r0, int r1, int c0, int c1, double h) {
-        std::vector<FootprintTop::Entry> cells;
-        for (int r = r0; r < r1; ++r)
-            for (int c = c0; c < c1; ++c) cells.emplace_back(map.index(r, c), h);
-        return FootprintTop(map.cols(), cells);
+        return rectangleTop(map, r0, r1, c0, c1, h);
     };
     const FootprintTop part = top(5, 15, 5, 15, 5.0);
     const FootprintTop other = top(12, 18, 10, 13, 9.0);
@@ -634,10 +640,7 @@ TEST(CoverCheck, ModelOverCellsCountsAnotherModelHigherOverTheSilhouette) {
 TEST(CoverCheck, AnUnseenCellBesideAHigherModelCountsAsUnderIt) {
     RangeMap map(20, 20);  // no data anywhere
     auto top = [&](int r0, int r1, int c0, int c1, double h) {
-        std::vector<FootprintTop::Entry> cells;
-        for (int r = r0; r < r1; ++r)
-            for (int c = c0; c < c1; ++c) cells.emplace_back(map.index(r, c), h);
-        return FootprintTop(map.cols(), cells);
+        return rectangleTop(map, r0, r1, c0, c1, h);
     };
     const FootprintTop part = top(5, 15, 5, 15, 5.0);
     const FootprintTop beside = top(5, 15, 15, 19, 9.0);  // from column 15 on
@@ -648,6 +651,36 @@ TEST(CoverCheck, AnUnseenCellBesideAHigherModelCountsAsUnderIt) {
     EXPECT_EQ(modelNearOverUnseenCells(map, part, top(5, 15, 15, 19, 5.3), 1, 0.5), 0);
     for (int r = 5; r < 10; ++r) map.at(r, 14).z = 5.0f;  // seen: the scan shows them
     EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 1, 0.5), 5);
+}
+
+// withholdUnderModels with a higher model a column apart from the part, its
+// box apart from the part's: within the reach it withholds the pick (the
+// part's last column, 10 unseen cells), with none it does not.
+TEST(CoverCheck, AHigherModelAColumnApartWithholdsAnUnseenPick) {
+    const RangeMap map(20, 20);  // no data anywhere
+    auto model = [&](int cluster, const std::string& part, int c0, int c1, double h) {
+        PosedModel m;
+        m.cluster = cluster;
+        m.part = part;
+        m.centre = Eigen::Vector3d(c0, 0, 0);
+        m.top = rectangleTop(map, 5, 15, c0, c1, h);
+        m.box = m.top.box();
+        return m;
+    };
+    const std::vector<PosedModel> models = {model(0, "disc", 5, 15, 5.0),
+                                            model(1, "box", 16, 19, 9.0)};
+    auto withheldAt = [&](int reach) {
+        std::vector<ClusterMatch> clusters(2);
+        for (ClusterMatch& c : clusters) c.assigned = true, c.covered = c.at_edge = false;
+        MatchingParams params;
+        params.model_cover_unseen_reach_cells = reach;
+        withholdUnderModels(map, models, clusters, params);
+        EXPECT_FALSE(clusters[1].covered);  // the higher one
+        return clusters[0].covered;
+    };
+    EXPECT_FALSE(withheldAt(0));
+    EXPECT_FALSE(withheldAt(1));  // column 15 between: nothing within 1
+    EXPECT_TRUE(withheldAt(2));
 }
 
 // A footprint's cells keep their highest height; cells outside it, before
