@@ -47,6 +47,8 @@ using CellIndices = std::vector<CellIndex>;
 struct CellBox {  // inclusive bounds in (row, col); empty when row_min > row_max
     int row_min = 0, row_max = -1, col_min = 0, col_max = -1;
     bool empty() const { return row_min > row_max || col_min > col_max; }
+    // Widened by m cells on every side (not clipped to any map).
+    CellBox grown(int m) const { return {row_min - m, row_max + m, col_min - m, col_max + m}; }
 };
 
 class RangeMap {

@@ -36,7 +36,7 @@ bool innerCell(const RangeMap& scene, const FootprintTop& cells, CellIndex i) {
 CellBox extent(const RangeMap& scene, const FootprintTop& cells, int margin, bool clip) {
     CellBox b = cells.box();
     if (b.empty()) b = {scene.rows(), -1, scene.cols(), -1};
-    b = {b.row_min - margin, b.row_max + margin, b.col_min - margin, b.col_max + margin};
+    b = b.grown(margin);
     if (clip) {
         b.row_min = std::max(0, b.row_min), b.col_min = std::max(0, b.col_min);
         b.row_max = std::min(scene.rows() - 1, b.row_max);
@@ -375,20 +375,15 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 
 int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
                              const FootprintTop& other, int reach_cells, double margin_mm) {
+    if (other.empty()) return 0;
+    constexpr double kNone = -std::numeric_limits<double>::infinity();
+    const ExtremeGrid near = extremeWithin(scene, other, reach_cells, kNone,
+                                           [](double a, double b) { return std::max(a, b); });
     int over = 0;
     for (const auto& [i, h] : part) {
-        if (scene[i].valid()) continue;
-        const int r = scene.rowOf(i), c = scene.colOf(i);
-        bool near = false;
-        for (int r2 = std::max(0, r - reach_cells);
-             !near && r2 <= std::min(scene.rows() - 1, r + reach_cells); ++r2) {
-            for (int c2 = std::max(0, c - reach_cells);
-                 !near && c2 <= std::min(scene.cols() - 1, c + reach_cells); ++c2) {
-                const auto o = other.find(scene.index(r2, c2));
-                near = o != other.end() && o->second > h + margin_mm;
-            }
-        }
-        over += near ? 1 : 0;
+        const int row = scene.rowOf(i), col = scene.colOf(i);
+        if (!scene[i].valid() && near.contains(row, col) && near.at(row, col) > h + margin_mm)
+            ++over;
     }
     return over;
 }

@@ -85,11 +85,7 @@ void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& m
         if (mine.cluster < 0) continue;
         ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
         // Its box grown by the reach: a model that far beside it counts too.
-        CellBox near = mine.box;
-        if (!near.empty()) {
-            near.row_min -= reach, near.row_max += reach;
-            near.col_min -= reach, near.col_max += reach;
-        }
+        const CellBox near = mine.box.empty() ? mine.box : mine.box.grown(reach);
         if (!m.assigned || m.withheld()) continue;
         for (const PosedModel& other : models) {
             const bool same_part =

@@ -217,8 +217,7 @@ Selection selectClusters(const RangeMap& map, const std::vector<CellIndices>& cl
                 continue;
             CellBox o;
             if (!boxesOverlap(boxes[i], boxes[j], &o)) continue;
-            const int m = params.overlap_margin;
-            o = {o.row_min - m, o.row_max + m, o.col_min - m, o.col_max + m};
+            o = o.grown(params.overlap_margin);
             const InBox a = pointsInBox(map, clusters[i], sorted[i], o);
             const InBox b = pointsInBox(map, clusters[j], sorted[j], o);
             if (a.points < params.min_overlap_points || b.points < params.min_overlap_points) {

@@ -1,7 +1,6 @@
 // `pickcell template ...`: author and inspect the template database.
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -60,16 +59,11 @@ int addFromRecording(const TemplateOptions& o) {
     // on its side at its neck), and a template of one piece would be a part
     // crowded by itself.
     const SegmentedCluster& taught = seg.clusters[static_cast<std::size_t>(k)];
-    CellIndices cells = taught.cells;
-    for (int f : taught.fragments) {
-        const CellIndices& piece = seg.clusters[static_cast<std::size_t>(f)].cells;
-        cells.insert(cells.end(), piece.begin(), piece.end());
-    }
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    std::vector<const CellIndices*> pieces = {&taught.cells};
+    for (int f : taught.fragments) pieces.push_back(&seg.clusters[static_cast<std::size_t>(f)].cells);
     TemplateEntry e;
     e.tmpl.part = o.part;
-    e.tmpl.map = cutCluster(map, cells);
+    e.tmpl.map = cutCluster(map, cellUnion(pieces));
     const auto sym = parseSymmetry(o.symmetry);
     if (!sym) throw ConfigError("--symmetry must be none, cN:axis or continuous:axis");
     e.tmpl.symmetry = *sym;
