@@ -159,33 +159,38 @@ int associate(const std::vector<Eigen::Vector3d>& a, const ClusterView& cluster,
               const CentredPose& pose, double gate_mm, double score_scale_mm,
               std::vector<Correspondence>& corr, double* score, int outline_points) {
     const Eigen::Matrix3d R = pose.q.toRotationMatrix();
-    const double scale = 0.5 * gate_mm;
+    // Reciprocal squared scales: the weights below are on the ICP's hot path
+    // (a division per point fewer).
+    const double inv_scale2 = 1.0 / (0.25 * gate_mm * gate_mm);
+    const double inv_score2 = 1.0 / (score_scale_mm * score_scale_mm);
     const std::size_t n_outline = std::min<std::size_t>(std::max(outline_points, 0), a.size());
     corr.resize(a.size() + n_outline);
     int accepted = 0;
     double sum = 0.0;
     for (std::size_t i = 0; i < a.size(); ++i) {
-        Correspondence& c = corr[i];
-        c.a = a[i];
-        c.s = 0.0;
+        // Built in a local and stored once: read back from the vector, the
+        // partner's fields stalled on store forwarding (the profile's top).
         const Eigen::Vector3d p = R * a[i] + pose.t;
+        Correspondence c;
+        c.a = a[i];
         bool on_surface = false;
-        if (!partner(cluster, p, gate_mm, i < n_outline, c, on_surface)) continue;
-        const double e = c.u.dot(p - c.b);
-        if (score && on_surface) sum += 1.0 / (1.0 + (e * e) / (score_scale_mm * score_scale_mm));
-        if (std::abs(e) > gate_mm) continue;
-        c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));  // sqrt of the Cauchy weight
-        ++accepted;
-    }
-    for (std::size_t i = 0; i < n_outline; ++i) {
-        Correspondence& c = corr[a.size() + i];
-        c.a = a[i];
-        c.s = 0.0;
-        const Eigen::Vector3d p = R * a[i] + pose.t;
-        if (!outlinePartner(cluster, p, c)) continue;
-        const double e = c.u.dot(p - c.b);
-        if (std::abs(e) > gate_mm) continue;
-        c.s = 1.0 / std::sqrt(1.0 + (e * e) / (scale * scale));
+        if (partner(cluster, p, gate_mm, i < n_outline, c, on_surface)) {
+            const double e2 = std::pow(c.u.dot(p - c.b), 2);
+            if (score && on_surface) sum += 1.0 / (1.0 + e2 * inv_score2);
+            if (e2 <= gate_mm * gate_mm) {
+                c.s = 1.0 / std::sqrt(1.0 + e2 * inv_scale2);  // sqrt of the Cauchy weight
+                ++accepted;
+            }
+        }
+        corr[i] = c;
+        if (i >= n_outline) continue;
+        Correspondence o;  // the outline residual of an outline point
+        o.a = a[i];
+        if (outlinePartner(cluster, p, o)) {
+            const double e2 = std::pow(o.u.dot(p - o.b), 2);
+            if (e2 <= gate_mm * gate_mm) o.s = 1.0 / std::sqrt(1.0 + e2 * inv_scale2);
+        }
+        corr[a.size() + i] = o;
     }
     if (score) *score = a.empty() ? 0.0 : sum / a.size();
     return accepted;
@@ -332,6 +337,10 @@ IcpSummary alignIcp(const std::vector<Eigen::Vector3d>& a, const ClusterView& cl
     convergence.before = initial;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    // Levenberg-Marquardt damps by diag(J^T J) already, and a step is near
+    // Gauss-Newton (below): scaling J's columns changes nothing but costs a
+    // pass over J every round (4 % of an alignment).
+    so.jacobi_scaling = false;
     so.num_threads = 1;  // the pairs are the parallel unit
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;

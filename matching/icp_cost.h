@@ -18,13 +18,16 @@
 // iteratively reweighted least squares: Ceres applies a LossFunction to a whole
 // block's squared norm, so a per-point loss cannot be a Ceres loss here.
 //
-// Jacobians, with R a = a + 2w (v x a) + 2 v x (v x a), q = (v, w), |q| = 1:
-//     dr/dt = s u^T
-//     dr/dw = 2 s u^T (v x a)
-//     dr/dv = s [ -2w (u x a)^T + 2((v.a) u^T + (u.v) a^T - 2 (u.a) v^T) ]   (2)
-// (2) differentiates the unit-quaternion formula in the ambient R^4; the
-// manifold's PlusJacobian projects it onto the tangent space, where it is
-// the derivative of the true rotation.
+// Jacobians. dr/dt = s u^T. For the rotation, a change dq of the unit
+// quaternion (dq orthogonal to q) turns the point by the angle vector
+// omega = 2 vec(dq * conj(q)) (q' = omega/2 * q), so d(R a) = omega x R a and
+//     dr = s u^T (omega x R a) = g^T omega,   g = s (R a) x u,
+//     dr/dq = 2 g^T G(q),   G(q) dq = vec(dq * conj(q)) = w dv - dw v + v x dv
+// i.e. dr/dv = 2 (w g + g x v)^T, dr/dw = -2 g^T v, q = (v, w).            (2)
+// (2) is the derivative of r at q / |q| (Evaluate normalises q): zero along
+// q itself, so the manifold's PlusJacobian passes it on unchanged. One cross
+// product per point on top of R a, which (1) needs anyway: half the cost of
+// differentiating the unit-quaternion formula term by term.
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>

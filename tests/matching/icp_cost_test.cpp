@@ -92,6 +92,33 @@ TEST_F(IcpCostTest, JacobianMatchesCentralDifferencesOnTheManifold) {
     }
 }
 
+TEST_F(IcpCostTest, QuaternionJacobianIsTheDerivativeAtTheNormalisedQuaternion) {
+    // Evaluate normalises q, so r depends on q / |q| only: its ambient
+    // derivative has no component along q, and central differences in the
+    // raw four components (not on the manifold) must give the analytic rows.
+    const Eigen::Quaterniond q0 = q_true * Eigen::Quaterniond(Eigen::AngleAxisd(
+                                               0.3, Eigen::Vector3d(-1, 0.4, 0.8).normalized()));
+    const double q[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
+    const Eigen::Vector3d t = t_true + Eigen::Vector3d(-0.5, 1.0, 2.0);
+    const int n = static_cast<int>(corr.size());
+    Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> jq(n, 4);
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> jt(n, 3);
+    evaluate(q, t.data(), jq.data(), jt.data());
+    const double h = 1e-6;
+    for (int k = 0; k < 4; ++k) {
+        double qp[4] = {q[0], q[1], q[2], q[3]}, qm[4] = {q[0], q[1], q[2], q[3]};
+        qp[k] += h;
+        qm[k] -= h;
+        const std::vector<double> rp = evaluate(qp, t.data(), nullptr, nullptr);
+        const std::vector<double> rm = evaluate(qm, t.data(), nullptr, nullptr);
+        for (int i = 0; i < n; ++i) {
+            EXPECT_NEAR(jq(i, k), (rp[i] - rm[i]) / (2 * h), 1e-6) << "row " << i << " q" << k;
+        }
+    }
+    const Eigen::Vector4d along_q(q[0], q[1], q[2], q[3]);
+    EXPECT_LT((jq * along_q).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST_F(IcpCostTest, RejectedPairsContributeNothing) {
     for (Correspondence& c : corr) c.s = 0.0;
     const double q[4] = {0, 0, 0, 1};
