@@ -61,7 +61,13 @@ void run(const char* name, const bench::SceneSpec& spec, int runs, bench::JsonRe
     // Ours: stage medians over the runs. Each run's result replaces the last, as
     // in the pick cycle (keeping every result alive would hand each run fresh
     // pages, whose first-touch faults the cell does not pay in steady state).
-    SegmentationResult res;
+    // One untimed run first: the stages' map-sized buffers are reused from
+    // cycle to cycle (core/scratch.h), but the first run of a map size touches
+    // them fresh, and on this VM a first-touch page fault costs about 8 us
+    // (the large map's selection: 32 ms of its first run's 48 ms, 10 ms warm).
+    // A single timed run of the large map (segmentation_bench 5) was that cold
+    // run before.
+    SegmentationResult res = segment(scan, fit.model, params);
     std::vector<StageTimings> timings;
     double total_cpu = 0, sor_cpu = 0, ece_cpu = 0;
     const double total = medianMs(
