@@ -24,10 +24,11 @@
 //     dr = s u^T (omega x R a) = g^T omega,   g = s (R a) x u,
 //     dr/dq = 2 g^T G(q),   G(q) dq = vec(dq * conj(q)) = w dv - dw v + v x dv
 // i.e. dr/dv = 2 (w g + g x v)^T, dr/dw = -2 g^T v, q = (v, w).            (2)
-// (2) is the derivative of r at q / |q| (Evaluate normalises q): zero along
-// q itself, so the manifold's PlusJacobian passes it on unchanged. One cross
-// product per point on top of R a, which (1) needs anyway: half the cost of
-// differentiating the unit-quaternion formula term by term.
+// At a unit q, (2) is the derivative of r(q / |q|) (Evaluate normalises q):
+// zero along q itself, so the manifold's PlusJacobian passes it on
+// unchanged. One cross product per point on top of R a, which (1) needs
+// anyway: half the cost of differentiating the unit-quaternion formula term
+// by term.
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
