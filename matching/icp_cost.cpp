@@ -18,7 +18,8 @@ bool IcpCost::Evaluate(double const* const* x, double* residuals, double** jacob
         residuals[i] = c.s * c.u.dot(Ra + t - c.b);  // (1)
         if (!jacobians) continue;
         if (jacobians[0]) {  // (2), ambient order x, y, z, w
-            const Eigen::Vector3d g2 = 2.0 * c.s * Ra.cross(c.u);  // 2 g
+            // 2 g, g = s (R a) x u
+            const Eigen::Vector3d g2 = 2.0 * c.s * Ra.cross(c.u);
             const Eigen::Vector3d dv = w * g2 + g2.cross(v);
             double* J = jacobians[0] + 4 * i;
             J[0] = dv.x();
