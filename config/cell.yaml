@@ -172,6 +172,8 @@ matching:
   clear_shadow_reach_cells: 170
   # the dark-region test of a joined match: the clear rule's (clear), or, with dark_contact_check unidentified, every other pick's (unidentified) (clear | unidentified)
   joined_dark_contact: unidentified
+  # the dark-region test of a reviewed match: the clear rule's (clear), or, with dark_contact_check unidentified, every other pick's (unidentified) (clear | unidentified)
+  reviewed_dark_contact: unidentified
   # the camera's angle to the laser plane, for the shadows a part casts on itself (0 = not modelled) ([0, 89] deg)
   shadow_camera_angle_deg: 45
   # the side of the laser plane the camera looks down from (+y | -y)

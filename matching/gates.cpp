@@ -155,12 +155,12 @@ std::string clearReason(const RangeMap& scene, const ClusterView& view, const Pr
     if (std::max(s.cover.percentOfFootprint(s.cover.unseen_cells), silhouette_unseen) >
         params.clear_max_unseen_percent)
         return "may be covered: too much of it unseen to overrule segmentation's occlusion";
-    // A joined match's shadows are then judged with every other pick's,
-    // once all matches are known (match.cpp: withholdInUnexplainedShadows).
-    const bool joined = m.reviewed < 0;
-    if (joined && params.joined_dark_contact == "unidentified" &&
-        params.dark_contact_check == "unidentified")
-        return "";
+    // A joined or reviewed match's shadows may be judged with every other
+    // pick's, once all matches are known (match.cpp:
+    // withholdInUnexplainedShadows).
+    const std::string& shadows =
+        m.reviewed < 0 ? params.joined_dark_contact : params.reviewed_dark_contact;
+    if (shadows == "unidentified" && params.dark_contact_check == "unidentified") return "";
     return darkContactReason(scene, view, p, m, params);
 }
 

@@ -92,10 +92,10 @@ std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
 // A match that overrules segmentation's occlusion judgment (a reviewed
 // cluster, or fragments joined to their cluster) is picked only if the part
 // is in the clear: not crowded, little of it unseen, and no shadow on it that
-// reaches a higher surface (a joined match's shadows, with
-// joined_dark_contact and dark_contact_check both unidentified, are left to
-// the test of every pick). Empty if it is; sets m.crowding_cells and
-// m.dark_contact_cells.
+// reaches a higher surface (a joined or reviewed match's shadows, with
+// joined_dark_contact or reviewed_dark_contact and dark_contact_check
+// unidentified, are left to the test of every pick). Empty if it is; sets
+// m.crowding_cells and m.dark_contact_cells.
 std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                         ClusterMatch& m, const MatchingParams& params);
 

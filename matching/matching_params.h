@@ -158,10 +158,17 @@ struct MatchingParams {
     // against every higher surface (clear), or, when dark_contact_check is
     // unidentified, the one every other pick faces: no shadow on it that
     // reaches a surface no identified part holds (unidentified; an identified
-    // neighbour's model answers for its own overhang). Reviews keep the clear
-    // rule's. `eval --scenes 100 --seed 1`: clear 402 picks, unidentified
-    // 422, none false either way (docs/evaluation.md: five sets, +44 picks).
+    // neighbour's model answers for its own overhang). `eval --scenes 100
+    // --seed 1`: clear 402 picks, unidentified 422, none false either way
+    // (docs/evaluation.md: five sets, +44 picks).
     std::string joined_dark_contact = "unidentified";
+    // The same choice for a reviewed match (a cluster segmentation judged
+    // occluded, matched on its own). Its crowding test stays the raw scene's
+    // (clearance_cells): against unidentified surfaces only, that let parts
+    // covered by 3-6 cells of a neighbour's edge be picked. Five sets, clear
+    // -> unidentified: found 1 611 -> 1 656, picks 1 056 -> 1 095, the same
+    // one false (docs/evaluation.md, "A reviewed part's shadows").
+    std::string reviewed_dark_contact = "unidentified";
     // The part's own shadows (cover_check.h, selfShadowed): a laser-
     // triangulation sensor cannot see all of a part's top. The camera, at
     // shadow_camera_angle_deg to the laser plane on the shadow_camera_side of
@@ -319,6 +326,10 @@ struct MatchingParams {
                  0, 10000, "cells");
         v.choice("joined_dark_contact", joined_dark_contact,
                  "the dark-region test of a joined match: the clear rule's (clear), or, with "
+                 "dark_contact_check unidentified, every other pick's (unidentified)",
+                 {"clear", "unidentified"});
+        v.choice("reviewed_dark_contact", reviewed_dark_contact,
+                 "the dark-region test of a reviewed match: the clear rule's (clear), or, with "
                  "dark_contact_check unidentified, every other pick's (unidentified)",
                  {"clear", "unidentified"});
         v.number("shadow_camera_angle_deg", shadow_camera_angle_deg,

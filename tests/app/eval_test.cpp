@@ -217,6 +217,22 @@ TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
     EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
 }
 
+// Seed 3: a pin and an L bracket, each judged occluded by segmentation (a
+// taller neighbour's box overlaps theirs) and matched on its own. The clear
+// rule's dark-region test withholds both: unseen cells of them lie in a
+// shadow that reaches a higher surface. Judged as every other pick
+// (matching.reviewed_dark_contact: unidentified), the surface an identified
+// part holds is no reason (its model answers for its own overhang): both
+// are found and picked, right.
+TEST_F(Eval, AReviewedPartsShadowIsJudgedAsEveryOtherPicks) {
+    const OffOn r = runOffAndOn("reviewed_dark_contact: clear", "--scenes 1 --seed 3");
+    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 2)
+        << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+}
+
 // Seed 74: a T part standing on its bar, seen mostly as steep faces, whose
 // points lie several tenths of a millimetre apart along them. At the
 // filter's alpha 1 they were all removed as sparse (no cluster: not found,
