@@ -220,10 +220,13 @@ TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
 // Seed 3: a pin and an L bracket, each judged occluded by segmentation (a
 // taller neighbour's box overlaps theirs) and matched on its own. The clear
 // rule's dark-region test withholds both: unseen cells of them lie in a
-// shadow that reaches a higher surface. Judged as every other pick
-// (matching.reviewed_dark_contact: unidentified), the surface an identified
-// part holds is no reason (its model answers for its own overhang): both
-// are found and picked, right.
+// shadow that reaches a higher surface. Judged as every other pick's
+// (matching.reviewed_dark_contact: unidentified), a surface an identified
+// part holds is no reason (its model answers for its own overhang): the pin
+// is picked, and with it the selected pin beside it, whose shadow reached
+// the reviewed one while that was unidentified; the L bracket joins the
+// selection (found), its shadow still reaching an unidentified surface (no
+// pick). +2 found, +2 picks, none false.
 TEST_F(Eval, AReviewedPartsShadowIsJudgedAsEveryOtherPicks) {
     const OffOn r = runOffAndOn("reviewed_dark_contact: clear", "--scenes 1 --seed 3");
     EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
