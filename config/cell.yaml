@@ -144,8 +144,10 @@ matching:
   max_continued_percent: 15
   # a part the sensor saw nothing of in more of its aligned footprint may be covered: no pick ([0, 100] %)
   max_unseen_percent: 20
-  # which picks need no higher surface within clearance_cells of their outline: all, or only the joined and reviewed ones (overruled) (all | overruled)
-  crowding_check: all
+  # which picks need no higher surface within clearance_cells of their outline: all, only the joined and reviewed ones (overruled), or all for a surface no other identified part's model holds (unidentified) (all | overruled | unidentified)
+  crowding_check: unidentified
+  # crowding_check unidentified: no pick within this many cells of a higher identified model ([0, 10] cells)
+  crowding_model_reach_cells: 1
   # which picks need no unseen cell in a shadow reaching a higher surface: all, only the joined and reviewed ones (overruled), or those and every other pick for a surface no identified part holds (unidentified) (all | overruled | unidentified)
   dark_contact_check: unidentified
   # no pick under another identified part's aligned model (more than max_covered_cells cells) (true | false)

@@ -166,8 +166,7 @@ bool selfShadowed(const RangeMap& scene, const ClusterView& cluster, const Footp
     const SensorShadows& sensor = cluster.shadows;
     const GridProjection& proj = cluster.projection;
     const auto cell = outline.find(i);
-    if (!sensor.modelled || cell == outline.end() || proj.ax == 0.0 || proj.ay == 0.0)
-        return false;
+    if (!sensor.modelled || cell == outline.end() || proj.ax == 0.0 || proj.ay == 0.0) return false;
     const double h = cell->second;
     const int row = scene.rowOf(i), col = scene.colOf(i);
     const CellBox box = outline.box();
@@ -373,8 +372,13 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
     return over;
 }
 
-int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
-                             const FootprintTop& other, int reach_cells, double margin_mm) {
+namespace {
+
+// Cells of `part` that `keep` accepts where `other` lies more than margin_mm
+// higher within reach_cells (Chebyshev) of the cell.
+template <class Keep>
+int nearOverCells(const RangeMap& scene, const FootprintTop& part, const FootprintTop& other,
+                  int reach_cells, double margin_mm, Keep keep) {
     if (other.empty()) return 0;
     constexpr double kNone = -std::numeric_limits<double>::infinity();
     const ExtremeGrid near = extremeWithin(scene, other, reach_cells, kNone,
@@ -382,15 +386,29 @@ int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
     int over = 0;
     for (const auto& [i, h] : part) {
         const int row = scene.rowOf(i), col = scene.colOf(i);
-        if (!scene[i].valid() && near.contains(row, col) && near.at(row, col) > h + margin_mm)
-            ++over;
+        if (keep(i) && near.contains(row, col) && near.at(row, col) > h + margin_mm) ++over;
     }
     return over;
 }
 
+}  // namespace
+
+int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
+                             const FootprintTop& other, int reach_cells, double margin_mm) {
+    return nearOverCells(scene, part, other, reach_cells, margin_mm,
+                         [&](CellIndex i) { return !scene[i].valid(); });
+}
+
+int modelNearOverCells(const RangeMap& scene, const FootprintTop& part, const FootprintTop& other,
+                       int reach_cells, double margin_mm) {
+    return nearOverCells(scene, part, other, reach_cells, margin_mm,
+                         [](CellIndex) { return true; });
+}
+
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
-                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm) {
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm,
+                  std::vector<CellIndex>* cells) {
     const double up = cluster.projection.towardSensor();
     const FootprintTop outline =
         templateTop(scene, cluster.projection, outline_points, T_world_part);
@@ -407,8 +425,11 @@ int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
             const double h = lowest.at(row, col);
             const Point3f& s = scene.at(row, col);
             if (h == kNone || !s.valid() || !(up * s.z > h + margin_mm)) continue;
-            if (partItself(scene, cluster, nearby, up, scene.index(row, col), margin_mm)) continue;
-            crowded += onSurface(scene, row, col) ? 1 : 0;
+            const CellIndex i = scene.index(row, col);
+            if (partItself(scene, cluster, nearby, up, i, margin_mm) || !onSurface(scene, row, col))
+                continue;
+            ++crowded;
+            if (cells) cells->push_back(i);
         }
     }
     return crowded;

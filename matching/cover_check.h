@@ -30,9 +30,9 @@ namespace pickcell {
 struct CoverCheck {
     int footprint_cells = 0;  // scene cells the aligned template covers
     int covered_cells = 0;  // ... where another surface lies above it (of the silhouette, if known)
-    int seen_through_cells = 0;       // ... where the sensor saw a surface below it
-    int unseen_cells = 0;  // ... where the sensor saw nothing (not the part's own shadow)
-    int silhouette_cells = 0;         // inner cells of the silhouette (0 if not known)
+    int seen_through_cells = 0;  // ... where the sensor saw a surface below it
+    int unseen_cells = 0;        // ... where the sensor saw nothing (not the part's own shadow)
+    int silhouette_cells = 0;    // inner cells of the silhouette (0 if not known)
     int silhouette_unseen_cells = 0;  // ... where the sensor saw nothing (as above)
 
     double percentOfFootprint(int cells) const {
@@ -179,15 +179,25 @@ int modelOverCells(const FootprintTop& part, const FootprintTop& other, double m
 int modelNearOverUnseenCells(const RangeMap& scene, const FootprintTop& part,
                              const FootprintTop& other, int reach_cells, double margin_mm);
 
+// Cells of `part` where `other` lies more than margin_mm higher within
+// reach_cells of the cell, seen or not: another part's model pressed against
+// or over this one's outline, a cell or so off (crowding_check unidentified:
+// a neighbour the scene shows crowding the part, once identified, must keep
+// its model this far away).
+int modelNearOverCells(const RangeMap& scene, const FootprintTop& part, const FootprintTop& other,
+                       int reach_cells, double margin_mm);
+
 // Scene cells, not the part itself (as above), within clearance_cells (Chebyshev) of
 // the aligned outline (silhouette if known, else the scanned points) whose
 // surface lies more than margin_mm above the outline's highest z at a cell
 // that close: a neighbour over or pressed against the part's flank, which
 // the cover test (inner silhouette cells only) cannot tell from a neighbour
-// that merely lies beside it.
+// that merely lies beside it. With `cells`, the crowding cells are appended
+// to it.
 int crowdingCells(const RangeMap& scene, const ClusterView& cluster,
                   const std::vector<Eigen::Vector3f>& outline_points,
-                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm);
+                  const Eigen::Isometry3d& T_world_part, int clearance_cells, double margin_mm,
+                  std::vector<CellIndex>* cells = nullptr);
 
 // Unseen cells of the aligned footprint (silhouette if known) in regions of
 // no data that enter it at an inner cell and reach, within reach_cells of the footprint's box,

@@ -7,6 +7,27 @@
 
 namespace pickcell {
 
+namespace {
+
+// Model `o` holds scene cell i: a top of it within one cell, within
+// margin_mm of the surface's height there (up * z).
+bool holds(const RangeMap& scene, const PosedModel& o, CellIndex i, double up, double margin_mm) {
+    const double z = up * scene[i].z;
+    const int row = scene.rowOf(i), col = scene.colOf(i);
+    for (int r = std::max(0, row - 1); r <= std::min(scene.rows() - 1, row + 1); ++r)
+        for (int c = std::max(0, col - 1); c <= std::min(scene.cols() - 1, col + 1); ++c) {
+            const auto t = o.top.find(scene.index(r, c));
+            if (t != o.top.end() && std::abs(t->second - z) <= margin_mm) return true;
+        }
+    return false;
+}
+
+bool samePart(const PosedModel& a, const PosedModel& b) {
+    return a.part == b.part && (a.centre - b.centre).norm() < kSamePartMm;
+}
+
+}  // namespace
+
 Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& s,
               const ClusterView& view) {
     Pick p;
@@ -88,9 +109,8 @@ void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& m
         const CellBox near = mine.box.empty() ? mine.box : mine.box.grown(reach);
         if (!m.assigned || m.withheld()) continue;
         for (const PosedModel& other : models) {
-            const bool same_part =
-                other.part == mine.part && (other.centre - mine.centre).norm() < kSamePartMm;
-            if (other.cluster == mine.cluster || same_part || !boxesOverlap(near, other.box))
+            if (other.cluster == mine.cluster || samePart(other, mine) ||
+                !boxesOverlap(near, other.box))
                 continue;
             int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
             if (reach > 0)
@@ -131,6 +151,46 @@ std::string crowdedReason(const RangeMap& scene, const ClusterView& view, const 
            std::to_string(m.crowding_cells) + " cells close to it";
 }
 
+std::string crowdedByUnidentifiedReason(const RangeMap& scene, const ClusterView& view,
+                                        const PreparedTemplate& p, const CellIndices& own_pieces,
+                                        ClusterMatch& m, const PosedModel& mine,
+                                        const std::vector<PosedModel>& models,
+                                        const MatchingParams& params) {
+    const TemplateScore& s = m.scores[m.pick.template_index];
+    const double up = view.projection.towardSensor();
+    std::vector<CellIndex> crowded;
+    crowdingCells(scene, view, p.outline(), s.T_world_part, params.clearance_cells,
+                  params.cover_margin_mm, &crowded);
+    std::vector<const PosedModel*> others;  // identified, not this part
+    for (const PosedModel& o : models)
+        if (&o != &mine && o.identified && !samePart(o, mine)) others.push_back(&o);
+    m.crowding_cells =
+        static_cast<int>(std::count_if(crowded.begin(), crowded.end(), [&](CellIndex i) {
+            return !std::binary_search(own_pieces.begin(), own_pieces.end(), i) &&
+                   std::none_of(others.begin(), others.end(), [&](const PosedModel* o) {
+                       return holds(scene, *o, i, up, params.cover_margin_mm);
+                   });
+        }));
+    if (m.crowding_cells > 0)
+        return "may be covered: a surface no identified part's model holds is higher than its "
+               "outline in " +
+               std::to_string(m.crowding_cells) + " cells close to it";
+    const int reach = params.crowding_model_reach_cells;
+    const CellBox near = mine.box.empty() ? mine.box : mine.box.grown(reach);
+    for (const PosedModel& o : models) {
+        if (&o == &mine || samePart(o, mine) || !boxesOverlap(near, o.box)) continue;
+        const int cells = modelNearOverCells(scene, mine.top, o.top, reach, params.cover_margin_mm);
+        if (cells == 0) continue;
+        return "may be covered: the model of the " + o.part +
+               (o.identified ? " identified in " : " that may be in ") +
+               (o.cluster >= 0 ? "cluster " + std::to_string(o.cluster)
+                               : std::string("an unselected cluster")) +
+               " is higher than its model within " + std::to_string(reach) + " cell(s) of " +
+               std::to_string(cells) + " of its cells";
+    }
+    return "";
+}
+
 std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
                               const PreparedTemplate& p, ClusterMatch& m,
                               const MatchingParams& params) {
@@ -147,8 +207,12 @@ std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
 
 std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                         ClusterMatch& m, const MatchingParams& params) {
-    const std::string crowded = crowdedReason(scene, view, p, m, params);
-    if (!crowded.empty()) return crowded;
+    // unidentified: judged with every other pick's once all matches are
+    // known (match.cpp: withholdCrowdedPicks).
+    if (params.crowding_check != "unidentified") {
+        const std::string crowded = crowdedReason(scene, view, p, m, params);
+        if (!crowded.empty()) return crowded;
+    }
     const TemplateScore& s = m.scores[m.pick.template_index];
     const double silhouette_unseen =
         100.0 * s.cover.silhouette_unseen_cells / std::max(1, s.cover.silhouette_cells);

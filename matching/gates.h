@@ -58,6 +58,7 @@ struct PosedModel {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     FootprintTop top;
     CellBox box;
+    bool identified = true;  // of a match; false: a candidate of a cluster left unassigned
 };
 
 // The model of `part` posed at T_world_part (its outlineOf points).
@@ -71,6 +72,20 @@ PosedModel posedModel(const RangeMap& scene, const GridProjection& projection,
 // kSamePartMm is the part itself (another piece of it, aligned alike).
 void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& models,
                          std::vector<ClusterMatch>& clusters, const MatchingParams& params);
+
+// Why a pick may be covered under crowding_check unidentified (its posed
+// model `mine` among `models`), empty if it is not: a surface higher than its
+// outline close to it (crowdingCells) that is in none of `own_pieces` (sorted:
+// the clusters the match took as pieces of its part, each explained by its
+// winner) and that no other identified part's model holds (a model top
+// within a cell of it, within cover_margin_mm of its height), or another
+// posed model within crowding_model_reach_cells of its own and higher
+// (modelNearOverCells). Sets m.crowding_cells.
+std::string crowdedByUnidentifiedReason(const RangeMap& scene, const ClusterView& view,
+                                        const PreparedTemplate& p, const CellIndices& own_pieces,
+                                        ClusterMatch& m, const PosedModel& mine,
+                                        const std::vector<PosedModel>& models,
+                                        const MatchingParams& params);
 
 // Why an identified part must not be picked (something lies or may lie over
 // it), empty if nothing does.

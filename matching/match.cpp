@@ -20,6 +20,12 @@
 namespace pickcell {
 namespace {
 
+// A review's outcome for the log when it identified a part.
+std::string identifiedOutcome(const ClusterMatch& m) {
+    return m.pick.part + " (OF " + std::to_string(std::lround(m.pick.overlap_percent)) +
+           "): " + m.reason;
+}
+
 // One matchClusters call: its inputs, its working state, and its phases in
 // the order run() calls them. The views (one per cell set that templates are
 // aligned to) are indexed
@@ -52,8 +58,12 @@ class ClusterMatcher {
         if (params_.join_neighbours) joinNeighbours();
         joinHiddenPieces();
         appendReviews();
-        if (params_.model_cover_check) withholdUnderOtherModels();
+        const bool crowding_by_models = params_.crowding_check == "unidentified";
+        if (params_.model_cover_check || crowding_by_models) poseModels();
+        if (params_.model_cover_check) withholdUnderModels(scene_, models_, out_.clusters, params_);
+        if (crowding_by_models) withholdCrowdedPicks();
         if (params_.dark_contact_check == "unidentified") withholdInUnexplainedShadows();
+        dropWithheldReviews();
         collectPicks();
     }
 
@@ -111,8 +121,11 @@ class ClusterMatcher {
     bool ownLowerPiece(int c, int h) const;
     void joinHiddenPieces();
     void appendReviews();
-    void withholdUnderOtherModels();
+    void poseModels();
+    std::vector<const CellIndices*> piecesOfMatch(int c) const;
+    void withholdCrowdedPicks();
     void withholdInUnexplainedShadows();
+    void dropWithheldReviews();
     void collectPicks();
 
     const RangeMap& scene_;
@@ -135,8 +148,9 @@ class ClusterMatcher {
     std::vector<PreparedTemplate> prepared_;
     std::vector<ClusterView> views_;
     std::vector<Alignment> pairs_;
-    std::vector<int> own_crowding_;  // per reviewed cluster
-    int aligned_views_ = 0;          // views that templates were aligned to
+    std::vector<int> own_crowding_;   // per reviewed cluster
+    std::vector<PosedModel> models_;  // poseModels
+    int aligned_views_ = 0;           // views that templates were aligned to
 
     std::vector<int> chosen_view_;  // per match: the view its scores are of
     // Per cluster: the unselected clusters that are its own pieces (no
@@ -196,7 +210,10 @@ void ClusterMatcher::prepareViews() {
         });
         // A reviewed cluster whose own cells are crowded is crowded under any
         // pose that covers them (the aligned outline holds them at their
-        // heights): it is not aligned at all.
+        // heights): it is not aligned at all. Unless what crowds it may be
+        // an identified part (crowding_check unidentified), which is known
+        // only once every match is.
+        if (params_.crowding_check == "unidentified") return;
         tbb::parallel_for(0, nr_, [&](int h) {
             const ClusterView& view = views_[nc_ + nu_ + h];
             if (!view.ok) return;
@@ -351,8 +368,12 @@ void ClusterMatcher::review(int h) {
 // whose winner is covered (by the piece beside it, it may be: an L bracket's
 // base alone fits the bracket lying flat, 21 mm off, and its standing arm's
 // top covers that), an unselected one that no match holds (as a fragment or
-// hidden piece) and no review identified. A union replaces a match only if
-// its winner explains every piece.
+// hidden piece), whatever its review found: a union that one template
+// explains whole is the better reading of a piece that also fits on its own
+// (an L bracket's lying arm, split off from its standing one, fits the
+// bracket alone, covered by that arm: seed 16; or in the clear until its
+// crowding is judged: seed 83). A union replaces a match only if its winner
+// explains every piece; a review it takes is no match of its own.
 void ClusterMatcher::joinNeighbours() {
     const int nc = nc_;
     std::vector<uint8_t> open(static_cast<std::size_t>(nc) + unselected_.cells.size(), 1);
@@ -364,7 +385,6 @@ void ClusterMatcher::joinNeighbours() {
             for (int f : fragments_of_[c]) open[nc + f] = 0;
         for (int h : m.joined_unselected) open[nc + h] = 0;
     }
-    for (int h = 0; h < nr_; ++h) open[nc + h] = open[nc + h] && !reviewed_[h].assigned;
     const std::vector<uint8_t> want(open.begin(), open.begin() + nc);
     std::vector<PieceUnion> joins = pieceUnions(
         touchingPieces(scene_, clusters_, unselected_.cells, want, params_.neighbour_gap_cells),
@@ -555,12 +575,9 @@ void ClusterMatcher::appendReviews() {
     }
     for (int h = 0; h < nr_; ++h) {
         ClusterMatch& m = reviewed_[h];
-        out_.review_outcomes[h] = taken_[h] ? "a piece of a selected cluster's part"
-                                  : m.assigned
-                                      ? m.pick.part + " (OF " +
-                                            std::to_string(std::lround(m.pick.overlap_percent)) +
-                                            "): " + m.reason
-                                      : m.reason;
+        out_.review_outcomes[h] = taken_[h]    ? "a piece of a selected cluster's part"
+                                  : m.assigned ? identifiedOutcome(m)
+                                               : m.reason;
         if (taken_[h] || !m.assigned || m.withheld()) continue;
         m.pick.cluster = static_cast<int>(out_.clusters.size());
         chosen_view_.push_back(nc_ + nu_ + h);
@@ -568,11 +585,12 @@ void ClusterMatcher::appendReviews() {
     }
 }
 
-// No pick under another identified part's aligned model: of every match,
-// of the reviews that were neither picked nor taken, and of each candidate
-// of a cluster left unidentified with candidates (ambiguous, or EF too high:
-// it may hold any of them).
-void ClusterMatcher::withholdUnderOtherModels() {
+// The aligned models no pick may lie under (model_cover_check) or crowd
+// (crowding_check unidentified): of every match, of the reviews that were
+// neither picked nor taken, and of each candidate of a cluster left
+// unidentified with candidates (ambiguous, or EF too high: it may hold any
+// of them).
+void ClusterMatcher::poseModels() {
     struct Job {
         const ClusterMatch* match;
         int cluster, view, t;
@@ -590,16 +608,57 @@ void ClusterMatcher::withholdUnderOtherModels() {
     for (int h = 0; h < nr_; ++h)
         if (!taken_[h] && reviewed_[h].assigned && reviewed_[h].withheld())
             jobs.push_back({&reviewed_[h], -1, nc_ + nu_ + h, reviewed_[h].pick.template_index});
-    std::vector<PosedModel> models(jobs.size());
+    models_.assign(jobs.size(), PosedModel{});
     arena_.execute([&] {
         tbb::parallel_for(0, static_cast<int>(jobs.size()), [&](int j) {
             const Job& job = jobs[j];
-            models[j] = posedModel(scene_, views_[job.view].projection, prepared_[job.t],
-                                   templates_[job.t].part, job.match->scores[job.t].T_world_part,
-                                   job.cluster);
+            models_[j] = posedModel(scene_, views_[job.view].projection, prepared_[job.t],
+                                    templates_[job.t].part, job.match->scores[job.t].T_world_part,
+                                    job.cluster);
+            models_[j].identified = job.match->assigned;
         });
     });
-    withholdUnderModels(scene_, models, out_.clusters, params_);
+}
+
+// crowding_check unidentified: every pick not withheld yet, against the
+// surfaces no other identified model holds and against the models close to
+// its own (crowdedByUnidentifiedReason).
+void ClusterMatcher::withholdCrowdedPicks() {
+    std::vector<int> model_of(out_.clusters.size(), -1);
+    for (std::size_t j = 0; j < models_.size(); ++j)
+        if (models_[j].cluster >= 0 && models_[j].identified)
+            model_of[static_cast<std::size_t>(models_[j].cluster)] = static_cast<int>(j);
+    arena_.execute([&] {
+        tbb::parallel_for(0, static_cast<int>(out_.clusters.size()), [&](int c) {
+            ClusterMatch& m = out_.clusters[c];
+            if (!m.assigned || m.withheld()) return;
+            const int t = m.pick.template_index;
+            const ClusterView& view = views_[chosen_view_[c]];
+            // Every match is posed (poseModels); without its model, the raw
+            // scene's test.
+            std::string why = model_of[c] < 0
+                                  ? crowdedReason(scene_, view, prepared_[t], m, params_)
+                                  : crowdedByUnidentifiedReason(
+                                        scene_, view, prepared_[t], cellUnion(piecesOfMatch(c)), m,
+                                        models_[model_of[c]], models_, params_);
+            if (why.empty()) return;
+            m.covered = true;
+            m.reason = std::move(why);
+        });
+    });
+}
+
+// The cell sets of the pieces match c took as its part's (fragments, joined
+// clusters, hidden or touching pieces: each one its winner explains), not
+// its own cluster.
+std::vector<const CellIndices*> ClusterMatcher::piecesOfMatch(int c) const {
+    const ClusterMatch& m = out_.clusters[c];
+    std::vector<const CellIndices*> sets;
+    for (int k : m.joined_clusters) sets.push_back(&clusters_[k]);
+    for (int h : m.joined_unselected) sets.push_back(&unselected_.cells[h]);
+    if (m.joined_fragments && c < nc_)
+        for (int f : fragments_of_[c]) sets.push_back(&unselected_.cells[f]);
+    return sets;
 }
 
 // The cells of every identified part (its clusters and the pieces it took).
@@ -617,10 +676,7 @@ void ClusterMatcher::withholdInUnexplainedShadows() {
         if (!m.assigned) continue;
         if (c < nc_) mark(clusters_[c]);
         if (m.reviewed >= 0) mark(unselected_.cells[m.reviewed]);
-        for (int k : m.joined_clusters) mark(clusters_[k]);
-        for (int h : m.joined_unselected) mark(unselected_.cells[h]);
-        if (m.joined_fragments && c < nc_)
-            for (int f : fragments_of_[c]) mark(unselected_.cells[f]);
+        for (const CellIndices* cells : piecesOfMatch(c)) mark(*cells);
     }
     arena_.execute([&] {
         tbb::parallel_for(0, static_cast<int>(out_.clusters.size()), [&](int c) {
@@ -638,6 +694,26 @@ void ClusterMatcher::withholdInUnexplainedShadows() {
                        "identified part holds";
         });
     });
+}
+
+// A review the tests after appendReviews withheld is no selected cluster
+// after all: it leaves the matches again (its outcome stays in the log), so
+// that segmentation's judgment of it stands in every count.
+void ClusterMatcher::dropWithheldReviews() {
+    std::size_t kept = static_cast<std::size_t>(nc_);
+    for (std::size_t c = kept; c < out_.clusters.size(); ++c) {
+        ClusterMatch& m = out_.clusters[c];
+        if (m.withheld()) {
+            out_.review_outcomes[static_cast<std::size_t>(m.reviewed)] = identifiedOutcome(m);
+            continue;
+        }
+        m.pick.cluster = static_cast<int>(kept);
+        chosen_view_[kept] = chosen_view_[c];
+        if (kept != c) out_.clusters[kept] = std::move(m);
+        ++kept;
+    }
+    out_.clusters.resize(kept);
+    chosen_view_.resize(kept);
 }
 
 // One pick per part, in pick order. Fragments of one part split by

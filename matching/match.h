@@ -167,7 +167,8 @@ struct UnselectedClusters {
 // (crowdingCells none, at most clear_max_unseen_percent unseen,
 // darkContactCells none) is appended to
 // the result as a cluster of its own, unless a selected cluster's match took
-// it as a fragment or as a hidden piece.
+// it as a fragment or as a hidden piece; a test of every pick that withholds
+// it later (shadows, crowding, other models) removes it again.
 //
 // With params.model_cover_check, last, no pick lies under another identified
 // part's aligned model (modelOverCells; the candidates of an ambiguous

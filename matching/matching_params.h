@@ -79,8 +79,17 @@ struct MatchingParams {
     // shrunk by one cell and 0.5 mm above it, misses when the overhang is a
     // few cells or lower than the part's top). overruled: only the joined and
     // reviewed matches below. `eval --scenes 100 --seed 1`: overruled 455
-    // picks, 12 false; all 413 picks, 5 false.
-    std::string crowding_check = "all";
+    // picks, 12 false; all 413 picks, 5 false. unidentified: every pick, but
+    // a higher surface that another identified part's aligned model holds
+    // (within a cell, at its height) is not counted; instead no other posed
+    // model may come within crowding_model_reach_cells of the pick's own,
+    // higher (modelNearOverCells): a neighbour the scene shows pressed
+    // against the part, once identified, answers with its model, a cell to
+    // spare for the models' sampling. Five sets (docs/evaluation.md), all ->
+    // unidentified: picks 1 096 -> 1 134, the same one false (5009); reach 0:
+    // 1 142, the same.
+    std::string crowding_check = "unidentified";
+    int crowding_model_reach_cells = 1;
     // all: every pick also needs no unseen cell of its aligned footprint in a
     // shadow that reaches a higher surface (darkContactCells, within
     // clear_shadow_reach_cells): a neighbour's overhang over the part that the
@@ -280,8 +289,13 @@ struct MatchingParams {
             0.0, 100.0, "%");
         v.choice("crowding_check", crowding_check,
                  "which picks need no higher surface within clearance_cells of their outline: "
-                 "all, or only the joined and reviewed ones (overruled)",
-                 {"all", "overruled"});
+                 "all, only the joined and reviewed ones (overruled), or all for a surface no "
+                 "other identified part's model holds (unidentified)",
+                 {"all", "overruled", "unidentified"});
+        v.number("crowding_model_reach_cells", crowding_model_reach_cells,
+                 "crowding_check unidentified: no pick within this many cells of a higher "
+                 "identified model",
+                 0, 10, "cells");
         v.choice("dark_contact_check", dark_contact_check,
                  "which picks need no unseen cell in a shadow reaching a higher surface: all, "
                  "only the joined and reviewed ones (overruled), or those and every other pick "
@@ -338,8 +352,8 @@ struct MatchingParams {
                  0.0, 89.0, "deg");
         v.choice("shadow_camera_side", shadow_camera_side,
                  "the side of the laser plane the camera looks down from", {"+y", "-y"});
-        v.number("shadow_laser_x_mm", shadow_laser_x_mm, "x of the laser fan's origin", -1e6,
-                 1e6, "mm");
+        v.number("shadow_laser_x_mm", shadow_laser_x_mm, "x of the laser fan's origin", -1e6, 1e6,
+                 "mm");
         v.number("shadow_laser_height_mm", shadow_laser_height_mm,
                  "height of the laser fan's origin (0 = laser shadows not modelled)", 0.0, 1e6,
                  "mm");

@@ -180,10 +180,11 @@ class Sensor {
     }
 
     // For each lane whose top surface is a part (mesh in [0, n_parts)), the
-    // part a vertical ray from that surface point meets first, or -1 if it
-    // meets the plate or nothing. Ignoring the upper part's own triangles
-    // keeps faces that touch it exactly (a part lying on another) from being
-    // skipped: by its mask bit when it has one of its own, else by a filter.
+    // part a vertical ray from that surface point meets first from outside,
+    // or -1 if it meets the plate or nothing. Ignoring the upper part's own
+    // triangles keeps faces that touch it exactly (a part lying on another)
+    // from being skipped: by its mask bit when it has one of its own, else by
+    // a filter.
     // The ray looks for that part from max_sink_mm above where it leaves the
     // upper part's solid: a part met higher up is inside the solid, where the
     // meshes interpenetrate (the rigid-body shapes are coarser than the
@@ -191,6 +192,14 @@ class Sensor {
     // on, a blob's flank into its neighbour's), which says nothing of one
     // lying on the other; a resting part sinks at most about that far into
     // what it lies on.
+    // A face the ray leaves a part through is no part under it: the ray
+    // started inside that part, where two neighbours side by side
+    // interpenetrate (two discs on the plate whose rims overlap by a sliver:
+    // each one's top is over the other's solid there, and the other's
+    // underside below). The ray goes on from such a face. Whether a face is
+    // met from outside follows from its geometric normal against that of the
+    // face the ray left the upper part through (the meshes are closed and
+    // wound outwards, sim/mesh.h, so the two signs differ on entering).
     void partsBelow(const RayScene& scene, const float* x, float y, const Samples& s, int n_parts,
                     int* below) const {
         const bool own_bits = n_parts <= kPartBits;
@@ -218,14 +227,31 @@ class Sensor {
             setRay(down.ray, i, {x[i], y, s.z[i]}, {0, 0, -1}, kInf, v);
             if (own.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
                 down.ray.tnear[i] = std::max(0.0f, own.ray.tfar[i] - float(p_.max_sink_mm));
-            down.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-            down.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        scene.intersect16(valid, down, own_bits ? RayFilter::kNone : RayFilter::kExcludeId);
-        for (int i = 0; i < kPacketSize; ++i) {
-            const unsigned g = down.hit.geomID[i];
-            if (valid[i] && g != RTC_INVALID_GEOMETRY_ID && static_cast<int>(g) < n_parts) {
-                below[i] = static_cast<int>(g);
+        // A ray passes through at most a few parts it started inside.
+        constexpr int kMaxExits = 4;
+        for (int round = 0; round <= kMaxExits && any(valid); ++round) {
+            for (int i = 0; i < kPacketSize; ++i) {
+                down.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                down.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+            }
+            scene.intersect16(valid, down, own_bits ? RayFilter::kNone : RayFilter::kExcludeId);
+            for (int i = 0; i < kPacketSize; ++i) {
+                if (!valid[i]) continue;
+                const unsigned g = down.hit.geomID[i];
+                if (g == RTC_INVALID_GEOMETRY_ID || static_cast<int>(g) >= n_parts) {
+                    valid[i] = 0;  // the plate or nothing
+                    continue;
+                }
+                const bool left = own.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID &&
+                                  down.hit.Ng_z[i] * own.hit.Ng_z[i] > 0.0f;
+                if (!left || round == kMaxExits) {
+                    below[i] = left ? -1 : static_cast<int>(g);
+                    valid[i] = 0;
+                    continue;
+                }
+                down.ray.tnear[i] = down.ray.tfar[i] + kLift;  // on past the face it left by
+                down.ray.tfar[i] = kInf;
             }
         }
     }

@@ -33,8 +33,8 @@ class Eval : public testing::TempDirTest {
     OffOn runOffAndOn(const std::vector<std::string>& options_off, int seed, int scenes) {
         std::string off;
         for (const std::string& o : options_off) off += o + ": false\n";
-        return runOffAndOn(off, "--scenes " + std::to_string(scenes) + " --seed " +
-                                    std::to_string(seed));
+        return runOffAndOn(
+            off, "--scenes " + std::to_string(scenes) + " --seed " + std::to_string(seed));
     }
     // The same with the matching section `off_matching` (one "key: value"
     // per line) against the defaults, on the scenes `scenes_args` selects.
@@ -47,8 +47,8 @@ class Eval : public testing::TempDirTest {
     // The same with the cell.yaml text `off_yaml` against the defaults.
     OffOn runConfigAndDefaults(const std::string& off_yaml, const std::string& scenes_args) {
         std::ofstream(path("off.yaml")) << off_yaml;
-        const std::string args = "eval " + scenes_args + " --templates " + path("templates") +
-                                 " --out " + path("out");
+        const std::string args =
+            "eval " + scenes_args + " --templates " + path("templates") + " --out " + path("out");
         OffOn r;
         r.off = runPickcell(args + " --config " + path("off.yaml") + " --json " + path("off.json"));
         r.on = runPickcell(args + " --json " + path("on.json"));
@@ -224,11 +224,28 @@ TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
 // (matching.reviewed_dark_contact: unidentified), a surface an identified
 // part holds is no reason (its model answers for its own overhang): the pin
 // is picked, and with it the selected pin beside it, whose shadow reached
-// the reviewed one while that was unidentified; the L bracket joins the
-// selection (found), its shadow still reaching an unidentified surface (no
-// pick). +2 found, +2 picks, none false.
+// the reviewed one while that was unidentified; the L bracket's shadow
+// still reaches an unidentified surface (no pick, and so no selected
+// cluster). +1 found, +2 picks, none false.
 TEST_F(Eval, AReviewedPartsShadowIsJudgedAsEveryOtherPicks) {
     const OffOn r = runOffAndOn("reviewed_dark_contact: clear", "--scenes 1 --seed 3");
+    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 1)
+        << r.on.output;
+    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+}
+
+// Seed 92: two discs on the plate, each beside a taller part whose box
+// segmentation finds over theirs. The raw scene's crowding test
+// (crowding_check: all) never reviews them: the neighbour's surface is
+// higher than their own cells close to them. Judged by the models
+// (crowding_check: unidentified), those surfaces are an identified
+// neighbour's, whose aligned model keeps more than a cell from the disc's:
+// both are reviewed, found and picked, right. +2 found, +2 picks, none
+// false.
+TEST_F(Eval, AnIdentifiedNeighbourCrowdsAPartOnlyWithItsModel) {
+    const OffOn r = runOffAndOn("crowding_check: all", "--scenes 1 --seed 92");
     EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
     EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
     EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 2)
@@ -251,15 +268,27 @@ TEST_F(Eval, AFaceTiltedSteeplyAwayIsNotFilteredAsSparse) {
 
 // Seed 5017: a blob's flank overhangs a pin by 7 cells of the truth, in the
 // blob's shadow; both are identified, their posed models share 1 cell (the
-// overhang is a sliver at the blob's outline). Counting the pin's unseen
-// cells within 2 cells of the higher model (model_cover_unseen_reach_cells)
-// withholds it; without, it is picked, covered.
+// overhang is a sliver at the blob's outline). Two tests withhold the pin,
+// each on its own: its unseen cells within 2 cells of the higher model
+// (model_cover_unseen_reach_cells), and the blob's model within a cell of
+// the pin's (crowding_check: unidentified). Without both, it is picked,
+// covered.
 TEST_F(Eval, AnOverhangInAShadowWithinACellOfAModelIsCover) {
-    const OffOn r = runOffAndOn("model_cover_unseen_reach_cells: 0", "--scenes 1 --seed 5017");
+    const OffOn r = runOffAndOn("model_cover_unseen_reach_cells: 0\ncrowding_check: all",
+                                "--scenes 1 --seed 5017");
     ASSERT_EQ(r.a["false_picks"].get<int>(), 1) << r.off.output;
     EXPECT_EQ(r.a["false_pick_list"][0]["reason"], "covered part") << r.off.output;
     EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
     EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() - 1) << r.on.output;
+    for (const char* one_off : {"model_cover_unseen_reach_cells: 0", "crowding_check: all"}) {
+        std::ofstream(path("one.yaml")) << "matching:\n  " << one_off << "\n";
+        const auto run = runPickcell("eval --scenes 1 --seed 5017 --templates " +
+                                     path("templates") + " --out " + path("out") + " --config " +
+                                     path("one.yaml") + " --json " + path("one.json"));
+        const nlohmann::json j = readJson(path("one.json"));
+        EXPECT_EQ(j["false_picks"].get<int>(), 0) << one_off << "\n" << run.output;
+        EXPECT_EQ(j["picks"].get<int>(), r.b["picks"].get<int>()) << one_off << "\n" << run.output;
+    }
 }
 
 TEST_F(Eval, RejectsAnUnknownPart) {

@@ -653,6 +653,76 @@ TEST(CoverCheck, AnUnseenCellBesideAHigherModelCountsAsUnderIt) {
     EXPECT_EQ(modelNearOverUnseenCells(map, part, beside, 1, 0.5), 5);
 }
 
+// The same reach against every cell of the part, seen or not
+// (modelNearOverCells, crowding_check unidentified): a higher model pressed
+// against the part's last column counts there at reach 1; one a column
+// farther off only at reach 2; a model within the margin never.
+TEST(CoverCheck, AHigherModelWithinReachOfThePartCountsSeenOrNot) {
+    SquareScene s;  // the part seen everywhere
+    auto top = [&](int r0, int r1, int c0, int c1, double h) {
+        return rectangleTop(s.map, r0, r1, c0, c1, h);
+    };
+    const FootprintTop part = top(20, 40, 20, 40, 5.0);
+    EXPECT_EQ(modelNearOverCells(s.map, part, top(20, 40, 40, 44, 9.0), 0, 0.5), 0);
+    EXPECT_EQ(modelNearOverCells(s.map, part, top(20, 40, 40, 44, 9.0), 1, 0.5), 20);
+    EXPECT_EQ(modelNearOverCells(s.map, part, top(20, 40, 41, 44, 9.0), 1, 0.5), 0);
+    EXPECT_EQ(modelNearOverCells(s.map, part, top(20, 40, 41, 44, 9.0), 2, 0.5), 20);
+    EXPECT_EQ(modelNearOverCells(s.map, part, top(20, 40, 40, 44, 5.3), 1, 0.5), 0);
+    EXPECT_EQ(modelNearOverUnseenCells(s.map, part, top(20, 40, 40, 44, 9.0), 1, 0.5), 0);
+}
+
+// crowding_check unidentified (the default): a taller bar a column beside
+// the square crowds it (crowdingCells: within clearance_cells), and `all`
+// withholds it.
+// Identified (a template of its own), the bar's model holds those cells and
+// keeps 2 cells from the square's: the square is picked. Pressed against
+// it, the bar's model comes within a cell: withheld again. Unidentified (no
+// bar template), the bar's cells crowd the square as under `all`.
+TEST(CoverCheck, AnIdentifiedNeighbourCrowdsAPickOnlyWithinACellOfItsModel) {
+    const Template square = flatTemplate("square", 1, 20);
+    Template bar = flatTemplate("bar", 2, 4);
+    for (int r = 0; r < 20; ++r)
+        for (int c = 0; c < 4; ++c) bar.map.at(r, c).z = 9.0f;
+    auto scene = [](int bar_col) {
+        SquareScene s;
+        s.lay(20, 40, bar_col, bar_col + 4, 9.0f);
+        CellIndices neighbour;
+        for (int r = 20; r < 40; ++r)
+            for (int c = bar_col; c < bar_col + 4; ++c) neighbour.push_back(s.map.index(r, c));
+        return std::make_pair(s, neighbour);
+    };
+    MatchingParams params = smallSceneParams();
+    EXPECT_EQ(params.crowding_check, "unidentified");
+    params.crowding_check = "all";
+    const auto [apart, apart_bar] = scene(41);  // column 40 between them
+    const MatchResult all =
+        matchClusters(apart.map, {apart.part, apart_bar}, {square, bar}, params);
+    ASSERT_TRUE(all.clusters[0].assigned) << all.clusters[0].reason;
+    EXPECT_TRUE(all.clusters[0].covered);
+    EXPECT_GT(all.clusters[0].crowding_cells, 0);
+
+    params.crowding_check = "unidentified";
+    const MatchResult known =
+        matchClusters(apart.map, {apart.part, apart_bar}, {square, bar}, params);
+    ASSERT_TRUE(known.clusters[0].assigned) << known.clusters[0].reason;
+    ASSERT_TRUE(known.clusters[1].assigned) << known.clusters[1].reason;
+    EXPECT_FALSE(known.clusters[0].covered) << known.clusters[0].reason;
+    EXPECT_EQ(known.clusters[0].crowding_cells, 0);
+
+    const auto [pressed, pressed_bar] = scene(40);
+    const MatchResult close =
+        matchClusters(pressed.map, {pressed.part, pressed_bar}, {square, bar}, params);
+    ASSERT_TRUE(close.clusters[1].assigned) << close.clusters[1].reason;
+    EXPECT_TRUE(close.clusters[0].covered);
+    EXPECT_NE(close.clusters[0].reason.find("within 1 cell"), std::string::npos)
+        << close.clusters[0].reason;
+
+    const MatchResult unknown = matchClusters(apart.map, {apart.part, apart_bar}, {square}, params);
+    ASSERT_TRUE(unknown.clusters[0].assigned) << unknown.clusters[0].reason;
+    EXPECT_TRUE(unknown.clusters[0].covered);
+    EXPECT_GT(unknown.clusters[0].crowding_cells, 0);
+}
+
 // withholdUnderModels with a higher model a column apart from the part, its
 // box apart from the part's: within the reach it withholds the pick (the
 // part's last column, 10 unseen cells), with none it does not.
@@ -712,7 +782,9 @@ TEST(CoverCheck, AFootprintTopKeepsEachCellsHighestHeight) {
 // A lid beside the square overhangs its last 3 columns, which lie in the
 // lid's shadow: the scan shows neither there, so neither the cover test nor
 // the crowding test sees the overhang. The lid's model (its silhouette, from
-// col 37) does: the square is not picked under model_cover_check.
+// col 37) does: the square is not picked under model_cover_check. (The
+// crowding test by the models, crowding_check unidentified, sees it too;
+// here it is the raw scene's.)
 TEST(CoverCheck, AnotherPartsModelOverThePartWithholdsIt) {
     SquareScene s;
     for (int r = 20; r < 40; ++r)
@@ -730,6 +802,7 @@ TEST(CoverCheck, AnotherPartsModelOverThePartWithholdsIt) {
     const std::vector<Template> templates = {flatTemplate("square", 1, 20), lid};
     const CellIndices seen = visiblePart(s, 20, 40, 37, 40);
     MatchingParams params = smallSceneParams();
+    params.crowding_check = "all";
     params.model_cover_check = false;
     const MatchResult off = matchClusters(s.map, {seen, lid_cells}, templates, params);
     ASSERT_TRUE(off.clusters[0].assigned) << off.clusters[0].reason;

@@ -63,9 +63,9 @@ TEST_F(Stacks, OverRelationsFollowTheStack) {
 // still lies over it.
 TEST_F(Stacks, APartPokingIntoAnothersSolidIsNotUnderIt) {
     Scene s = testing::emptyScene();
-    s.parts.push_back({"box", pose(40.1, 50.1, 6.0)});         // x 20.1..60.1, z 0..12
-    s.parts.push_back({"washer", pose(74.6, 50.1, 10.25)});    // rim to x 59.6
-    s.parts.push_back({"disc", pose(40.1, 50.1, 13.5)});       // z 11..16
+    s.parts.push_back({"box", pose(40.1, 50.1, 6.0)});       // x 20.1..60.1, z 0..12
+    s.parts.push_back({"washer", pose(74.6, 50.1, 10.25)});  // rim to x 59.6
+    s.parts.push_back({"disc", pose(40.1, 50.1, 13.5)});     // z 11..16
     const RenderResult out = render(s, library, sensor, 1);
     ASSERT_TRUE(out.ok) << out.message;
     const auto& p = out.truth.parts;
@@ -84,6 +84,30 @@ TEST_F(Stacks, APartPokingIntoAnothersSolidIsNotUnderIt) {
     ASSERT_EQ(old.truth.parts[1].occluded_by, std::vector<int>({0}));
     EXPECT_GT(old.truth.parts[1].occluded_by_cells[0], 20);
     EXPECT_FALSE(old.truth.parts[1].pickable);
+}
+
+// Two discs side by side on the plate whose rims overlap by 1 mm (the
+// rigid-body shapes are 24-sided against the mesh's 256): in the lens where
+// they interpenetrate, a vertical ray from either disc's top starts inside
+// the other and leaves it through its underside. Neither lies over the
+// other; a part met only from inside is no part under the ray's part. The
+// search that took the first face met counted each disc under the other in
+// about half the lens.
+TEST_F(Stacks, NeighboursWhoseRimsInterpenetrateLieOverNeither) {
+    Scene s = testing::emptyScene();
+    s.parts.push_back({"disc", pose(40.1, 50.1, 2.5)});     // 28 mm across, z 0..5
+    s.parts.push_back({"disc", pose(67.1, 50.1, 2.5)});     // rims overlap at x 53.1..54.1
+    s.parts.push_back({"washer", pose(70.1, 50.1, 6.25)});  // on the second disc, x 55.1..85.1
+    const RenderResult out = render(s, library, sensor, 1);
+    ASSERT_TRUE(out.ok) << out.message;
+    const auto& p = out.truth.parts;
+    EXPECT_TRUE(p[0].occluded_by.empty());
+    EXPECT_TRUE(p[0].occludes.empty());
+    EXPECT_TRUE(p[0].pickable);
+    EXPECT_TRUE(p[1].occludes.empty());
+    EXPECT_EQ(p[1].occluded_by, std::vector<int>({2}));
+    EXPECT_FALSE(p[1].pickable);
+    EXPECT_TRUE(p[2].pickable);
 }
 
 TEST_F(Stacks, LabelMapNamesTheSurfaceOfEveryCell) {
