@@ -109,7 +109,8 @@ std::string darkContactReason(const RangeMap& scene, const ClusterView& view,
 // is in the clear: not crowded, little of it unseen, and no shadow on it that
 // reaches a higher surface (a joined or reviewed match's shadows, with
 // joined_dark_contact or reviewed_dark_contact and dark_contact_check
-// unidentified, are left to the test of every pick). Empty if it is; sets
+// unidentified, and its crowding with crowding_check unidentified, are left
+// to the test of every pick). Empty if it is; sets
 // m.crowding_cells and m.dark_contact_cells.
 std::string clearReason(const RangeMap& scene, const ClusterView& view, const PreparedTemplate& p,
                         ClusterMatch& m, const MatchingParams& params);

@@ -89,7 +89,8 @@ struct ClusterMatch {
     // for the clusters matchClusters was given.
     int reviewed = -1;
     // crowdingCells of the winner, where checked (MatchingParams::crowding_check,
-    // and every joined or reviewed match); darkContactCells of a joined or
+    // and every joined or reviewed match; under unidentified, the cells no
+    // other identified model holds); darkContactCells of a joined or
     // reviewed winner that is neither crowded nor too unseen.
     int crowding_cells = 0;
     int dark_contact_cells = 0;
@@ -172,7 +173,9 @@ struct UnselectedClusters {
 //
 // With params.model_cover_check, last, no pick lies under another identified
 // part's aligned model (modelOverCells; the candidates of an ambiguous
-// cluster count as identified parts).
+// cluster count as identified parts). With crowding_check unidentified, the
+// crowding of every pick (joined and reviewed ones too) is judged then as
+// well, against those models (crowdedByUnidentifiedReason, gates.h).
 MatchResult matchClusters(const RangeMap& scene, const std::vector<CellIndices>& clusters,
                           const std::vector<Template>& templates, const MatchingParams& params,
                           const UnselectedClusters& unselected = {});
