@@ -26,6 +26,23 @@ bool samePart(const PosedModel& a, const PosedModel& b) {
     return a.part == b.part && (a.centre - b.centre).norm() < kSamePartMm;
 }
 
+// Another part's model than `mine` (not its match's, not a piece of the same
+// part), its box meeting `near`.
+bool otherPartNear(const PosedModel& other, const PosedModel& mine, const CellBox& near) {
+    return other.cluster != mine.cluster && !samePart(other, mine) && boxesOverlap(near, other.box);
+}
+
+// A model's box grown by `reach` cells: a model that far beside it counts too.
+CellBox grownBox(const PosedModel& m, int reach) {
+    return m.box.empty() ? m.box : m.box.grown(reach);
+}
+
+// Where the match that posed a model is, for a reason.
+std::string whereOf(const PosedModel& m) {
+    return m.cluster >= 0 ? "cluster " + std::to_string(m.cluster)
+                          : std::string("an unselected cluster");
+}
+
 }  // namespace
 
 Pick makePick(int cluster, int t_index, const Template& t, const TemplateScore& s,
@@ -105,13 +122,10 @@ void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& m
     for (const PosedModel& mine : models) {
         if (mine.cluster < 0) continue;
         ClusterMatch& m = clusters[static_cast<std::size_t>(mine.cluster)];
-        // Its box grown by the reach: a model that far beside it counts too.
-        const CellBox near = mine.box.empty() ? mine.box : mine.box.grown(reach);
+        const CellBox near = grownBox(mine, reach);
         if (!m.assigned || m.withheld()) continue;
         for (const PosedModel& other : models) {
-            if (other.cluster == mine.cluster || samePart(other, mine) ||
-                !boxesOverlap(near, other.box))
-                continue;
+            if (!otherPartNear(other, mine, near)) continue;
             int over = modelOverCells(mine.top, other.top, params.cover_margin_mm);
             if (reach > 0)
                 over = std::max(over, modelNearOverUnseenCells(scene, mine.top, other.top, reach,
@@ -119,9 +133,7 @@ void withholdUnderModels(const RangeMap& scene, const std::vector<PosedModel>& m
             if (over <= params.max_covered_cells) continue;
             m.covered = true;
             m.reason = "covered: the model of the " + other.part + " identified in " +
-                       (other.cluster >= 0 ? "cluster " + std::to_string(other.cluster)
-                                           : std::string("an unselected cluster")) +
-                       " lies over " + std::to_string(over) + " of its cells";
+                       whereOf(other) + " lies over " + std::to_string(over) + " of its cells";
             break;
         }
     }
@@ -176,15 +188,13 @@ std::string crowdedByUnidentifiedReason(const RangeMap& scene, const ClusterView
                "outline in " +
                std::to_string(m.crowding_cells) + " cells close to it";
     const int reach = params.crowding_model_reach_cells;
-    const CellBox near = mine.box.empty() ? mine.box : mine.box.grown(reach);
+    const CellBox near = grownBox(mine, reach);
     for (const PosedModel& o : models) {
-        if (&o == &mine || samePart(o, mine) || !boxesOverlap(near, o.box)) continue;
+        if (!otherPartNear(o, mine, near)) continue;
         const int cells = modelNearOverCells(scene, mine.top, o.top, reach, params.cover_margin_mm);
         if (cells == 0) continue;
         return "may be covered: the model of the " + o.part +
-               (o.identified ? " identified in " : " that may be in ") +
-               (o.cluster >= 0 ? "cluster " + std::to_string(o.cluster)
-                               : std::string("an unselected cluster")) +
+               (o.identified ? " identified in " : " that may be in ") + whereOf(o) +
                " is higher than its model within " + std::to_string(reach) + " cell(s) of " +
                std::to_string(cells) + " of its cells";
     }
