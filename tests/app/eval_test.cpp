@@ -44,6 +44,15 @@ class Eval : public testing::TempDirTest {
         for (std::string line; std::getline(lines, line);) yaml += "  " + line + "\n";
         return runConfigAndDefaults(yaml, scenes_args);
     }
+    // Neither run picks a part falsely.
+    static void expectNoFalsePicks(const OffOn& r) {
+        EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
+        EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
+    }
+    // The defaults count `more` more under `key` than the options off.
+    static void expectMore(const OffOn& r, const char* key, int more) {
+        EXPECT_EQ(r.b[key].get<int>(), r.a[key].get<int>() + more) << key << "\n" << r.on.output;
+    }
     // The same with the cell.yaml text `off_yaml` against the defaults.
     OffOn runConfigAndDefaults(const std::string& off_yaml, const std::string& scenes_args) {
         std::ofstream(path("off.yaml")) << off_yaml;
@@ -199,9 +208,8 @@ TEST_F(Eval, ATippedPartsLowerBodyUnderAnotherIsCover) {
 // picked, right; counted unseen, it is not.
 TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
     const OffOn r = runOffAndOn("shadow_camera_angle_deg: 0", "--scenes 1 --seed 38");
-    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
-    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
-    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 1) << r.on.output;
+    expectNoFalsePicks(r);
+    expectMore(r, "picks", 1);
 }
 
 // Seed 2: two knobs on their side, each split by segmentation at its head
@@ -212,9 +220,8 @@ TEST_F(Eval, ThePartsOwnShadowIsNoReasonToWithholdIt) {
 // answers for its own overhang), and both are picked, right.
 TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
     const OffOn r = runOffAndOn("joined_dark_contact: clear", "--scenes 1 --seed 2");
-    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
-    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
-    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+    expectNoFalsePicks(r);
+    expectMore(r, "picks", 2);
 }
 
 // Seed 3: a pin and an L bracket, each judged occluded by segmentation (a
@@ -229,11 +236,9 @@ TEST_F(Eval, AJoinedPartsShadowIsJudgedAsEveryOtherPicks) {
 // cluster). +1 found, +2 picks, none false.
 TEST_F(Eval, AReviewedPartsShadowIsJudgedAsEveryOtherPicks) {
     const OffOn r = runOffAndOn("reviewed_dark_contact: clear", "--scenes 1 --seed 3");
-    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
-    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
-    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 1)
-        << r.on.output;
-    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+    expectNoFalsePicks(r);
+    expectMore(r, "pickable_found", 1);
+    expectMore(r, "picks", 2);
 }
 
 // Seed 92: two discs on the plate, each beside a taller part whose box
@@ -246,11 +251,9 @@ TEST_F(Eval, AReviewedPartsShadowIsJudgedAsEveryOtherPicks) {
 // false.
 TEST_F(Eval, AnIdentifiedNeighbourCrowdsAPartOnlyWithItsModel) {
     const OffOn r = runOffAndOn("crowding_check: all", "--scenes 1 --seed 92");
-    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
-    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
-    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 2)
-        << r.on.output;
-    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 2) << r.on.output;
+    expectNoFalsePicks(r);
+    expectMore(r, "pickable_found", 2);
+    expectMore(r, "picks", 2);
 }
 
 // Seed 74: a T part standing on its bar, seen mostly as steep faces, whose
@@ -259,11 +262,9 @@ TEST_F(Eval, AnIdentifiedNeighbourCrowdsAPartOnlyWithItsModel) {
 // not picked); at the default 2 the part is one cluster, found and picked.
 TEST_F(Eval, AFaceTiltedSteeplyAwayIsNotFilteredAsSparse) {
     const OffOn r = runConfigAndDefaults("filter:\n  alpha: 1\n", "--scenes 1 --seed 74");
-    EXPECT_EQ(r.a["false_picks"].get<int>(), 0) << r.off.output;
-    EXPECT_EQ(r.b["false_picks"].get<int>(), 0) << r.on.output;
-    EXPECT_EQ(r.b["pickable_found"].get<int>(), r.a["pickable_found"].get<int>() + 1)
-        << r.on.output;
-    EXPECT_EQ(r.b["picks"].get<int>(), r.a["picks"].get<int>() + 1) << r.on.output;
+    expectNoFalsePicks(r);
+    expectMore(r, "pickable_found", 1);
+    expectMore(r, "picks", 1);
 }
 
 // Seed 5017: a blob's flank overhangs a pin by 7 cells of the truth, in the
